@@ -1,0 +1,3 @@
+from hsagait.cli.app import main
+
+main()

@@ -1,0 +1,71 @@
+"""Root of the ``hsagait`` command: global options, error handling, command registration."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import typer
+from typer.core import TyperGroup
+
+from hsagait import __version__
+from hsagait.cli import common
+from hsagait.errors import HsagaitError
+
+
+class _Group(TyperGroup):
+    """Turns every :class:`HsagaitError` into one line on stderr and exit code 1."""
+
+    def invoke(self, ctx: Any) -> Any:
+        try:
+            return super().invoke(ctx)
+        except HsagaitError as exc:
+            common.err_console.print(f"error: {exc}", markup=False, soft_wrap=True)
+            raise typer.Exit(1) from None
+
+
+app = typer.Typer(
+    cls=_Group,
+    name="hsagait",
+    help="Teach a soft quadruped (the HSABot) to walk: gait search, tracking and tracing.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"hsagait {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def root(
+    ctx: typer.Context,
+    config: Path | None = typer.Option(
+        None, "--config", "-c", help="Robot config YAML (default: ./hsagait.yaml if present)."
+    ),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="More detail on stderr."),
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    st = common.state(ctx)
+    st.config_path = config
+    st.verbose = verbose
+    logging.basicConfig(level=logging.INFO if verbose else logging.WARNING, format="%(message)s")
+
+
+def _register() -> None:
+    from hsagait.cli import play
+
+    play.register(app)
+
+
+_register()
+
+
+def main() -> None:
+    app()

@@ -1,0 +1,79 @@
+"""Shared CLI plumbing: global state, config resolution, rig building, the console."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import typer
+from rich.console import Console
+
+from hsagait.config import ROBOT_KINDS, RobotConfig, find_user_config, load_config
+from hsagait.errors import ConfigError, choices, did_you_mean
+from hsagait.rig import Rig, make_rig
+
+console = Console(width=int(os.environ.get("HSAGAIT_WIDTH", "0")) or None, highlight=False)
+err_console = Console(stderr=True, highlight=False)
+
+
+@dataclass
+class AppState:
+    config_path: Path | None = None
+    verbose: bool = False
+    quiet_notice: bool = False
+
+
+def state(ctx: typer.Context) -> AppState:
+    root = ctx.find_root()
+    if not isinstance(root.obj, AppState):
+        root.obj = AppState()
+    return root.obj
+
+
+def resolve_config(
+    ctx: typer.Context,
+    *,
+    robot: str | None = None,
+    seed: int | None = None,
+    realtime: bool | None = None,
+) -> RobotConfig:
+    """The config for this command: packaged default, user file, then command-line options."""
+    st = state(ctx)
+    config = load_config(st.config_path)
+    if robot is not None:
+        if robot not in ROBOT_KINDS:
+            raise ConfigError(
+                f"--robot: unknown robot '{robot}'{did_you_mean(robot, ROBOT_KINDS)}; "
+                f"allowed: {choices(ROBOT_KINDS)}"
+            )
+        config = config.with_robot(robot)
+    changes: dict[str, object] = {}
+    if seed is not None:
+        changes["seed"] = seed
+    if realtime is not None:
+        changes["realtime"] = realtime
+    if changes:
+        config = config.with_sim(**changes)
+    return config
+
+
+def open_rig(ctx: typer.Context, config: RobotConfig) -> Rig:
+    """Build the rig, saying so when the simulator is used because nothing is configured."""
+    if (
+        config.robot == "sim"
+        and find_user_config(state(ctx).config_path) is None
+        and not state(ctx).quiet_notice
+    ):
+        err_console.print(
+            f"note: no robot configured (no --config, no ./hsagait.yaml): using the simulated "
+            f"HSABot (seed {config.sim.seed})"
+        )
+    return make_rig(config)
+
+
+ROBOT_OPTION = typer.Option(None, "--robot", help="Rig to use: sim or hsabot (default: config).")
+SEED_OPTION = typer.Option(None, "--seed", help="Simulator seed (robot-to-robot variation).")
+REALTIME_OPTION = typer.Option(
+    None, "--realtime/--fast", help="Pace the simulator to wall time (default: config)."
+)

@@ -1,0 +1,97 @@
+# Packaged default robot config: the HSABot of Ketchum et al. and Kaarthik et al.
+# A user config (--config FILE, or ./hsagait.yaml) overrides any field; mappings merge
+# key by key, lists and scalars replace. SI units: metres, radians, seconds; pulses in µs.
+format: 1
+robot: sim            # which rig to build: sim (MuJoCo HSABot) or hsabot (serial + camera)
+
+body:
+  length: 0.15        # m, along body x (1 BL)
+  width: 0.13         # m, along body y
+
+# Leg L owns servos 4L..4L+3 (A = 0-3, B = 4-7, C = 8-11, D = 12-15).
+legs: [A, B, C, D]
+
+# Seven primitives: neutral, extend, contract and a tilt to each of four sides, as the states
+# of a leg's four servos (0 fully left, 0.5 centred, 1 fully right). Neighbouring actuators
+# have opposite handedness, so [1, 0, 1, 0] lengthens all four. Which tilt points which way
+# depends on how a leg is mounted; per-leg overrides go under leg_primitives.
+primitives:
+  neutral: [0.5, 0.5, 0.5, 0.5]
+  extend: [1.0, 0.0, 1.0, 0.0]
+  contract: [0.0, 1.0, 0.0, 1.0]
+  tilt_front: [0.0, 1.0, 1.0, 0.0]
+  tilt_back: [1.0, 0.0, 0.0, 1.0]
+  tilt_left: [0.0, 0.0, 1.0, 1.0]
+  tilt_right: [1.0, 1.0, 0.0, 0.0]
+leg_primitives: {}    # e.g. {B: {tilt_front: [1, 0, 0, 1], tilt_back: [0, 1, 1, 0]}}
+
+# Servo calibration: PCA9685 channel, pulse widths (µs) at states 0 / 0.5 / 1 over the
+# nominal travel, and direction (+1, or -1 for a reversed servo). The earlier firmware maps
+# 0-180 degrees to 110-550 ticks of 4096 at 50 Hz, i.e. about 537 / 1611 / 2686 µs.
+travel_limit: 0.8     # fraction of nominal travel actually used (protects the HSAs)
+servo_defaults: {pulse_us: [537, 1611, 2686], direction: 1}
+servos: {}            # per-servo overrides keyed by servo index 0-15, e.g. {3: {direction: -1}}
+
+step_delay: 0.1       # s per gait step (the paper's speed runs); 0.25 preserves the legs
+
+serial:
+  port: auto          # device path, 'auto' (Teensy by USB vendor id 16C0), or a pyserial URL
+  baudrate: 115200
+  timeout: 0.2        # s to wait for each reply
+  retries: 3
+  watchdog: 1.0       # s without a valid frame before the firmware parks the servos
+  watchdog_action: neutral   # neutral or relax
+  pca9685_oscillator_hz: 25000000
+
+camera:
+  device: 0           # index, device path, video file or image folder
+  width: 1280
+  height: 720
+  fps: 15
+  max_frame_age: 0.2  # s; older frames are refused
+  # Pinhole intrinsics (pixels) and OpenCV distortion [k1, k2, p1, p2, k3].
+  # Defaults suit the simulated overhead camera; run `hsagait calibrate camera` on hardware.
+  fx: 1000.0
+  fy: 1000.0
+  cx: 640.0
+  cy: 360.0
+  distortion: [-0.05, 0.01, 0.0, 0.0, 0.0]
+  mount_height: 1.0   # m, camera above the table (simulated camera only)
+
+tags:
+  family: tag36h11
+  origin_id: 0
+  origin_size: 0.055  # m, measured at the black border
+  robot_id: 1
+  robot_size: 0.055
+  robot_height: 0.06  # m, robot tag above the table plane
+  robot_offset: [0.0, 0.0]   # m, body origin relative to the tag centre, in the tag frame
+  decimate: 1.0
+  threads: 1
+  frames_per_measurement: 3
+  lost_tag_timeout: 5.0      # s to wait for a lost tag during a search or trace
+
+# The cage, in the table (origin-tag) frame.
+workspace:
+  center: [0.0, 0.0]  # m, cage centre
+  size: 0.75          # m, side of the square cage
+  margin: 0.1         # m; a search pauses when the robot comes this close to a wall
+
+search:
+  settle_time: 0.0    # s to wait before each pose measurement
+  cycles_translation: 3
+  cycles_rotation: 1
+
+trace:
+  tolerance: [0.05, 0.05, 0.05]   # m, m, rad: drift that triggers a corrective gait
+  check_every: 4                  # gait cycles between drift checks
+
+sim:
+  seed: 0
+  variation: 0.2      # ± relative spread of per-actuator strength and per-leg stiffness
+  wear_rate: 1.0      # 1 = normal (noticeable after 1-2 simulated hours); 0 = no wear
+  fast_wear: false    # true multiplies wear by 60 (for tests and demos)
+  noise: 1.0          # scale of per-evaluation contact and friction variation
+  tether: false       # tether drag that grows toward the cage edge
+  realtime: false     # pace the simulation to wall time
+  pose: truth         # tracker (rendered camera + AprilTag) or truth (ground-truth pose)

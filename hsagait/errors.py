@@ -1,0 +1,59 @@
+"""Domain errors. Library code raises these; only the CLI turns them into messages and exit codes.
+
+Every message is one line that names the file, field or value at fault and what is allowed.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class HsagaitError(Exception):
+    """Base of every error hsagait reports to the user."""
+
+
+class ConfigError(HsagaitError):
+    """The robot config is missing, unreadable or invalid."""
+
+
+class GaitError(HsagaitError):
+    """A gait file or gait value is invalid."""
+
+
+class RigError(HsagaitError):
+    """The rig (robot, camera or clock) cannot be built or used."""
+
+
+class TagNotVisible(RigError):
+    """A tag needed for a pose was not seen."""
+
+
+class SearchError(HsagaitError):
+    """A search or its log cannot proceed."""
+
+
+class HardwareError(RigError):
+    """The servo link failed."""
+
+
+class TrackingError(RigError):
+    """The camera or tracker failed."""
+
+
+class TraceError(HsagaitError):
+    """A path or trace cannot proceed."""
+
+
+def did_you_mean(value: str, allowed: Iterable[str]) -> str:
+    """Return ' (did you mean 'x'?)' for the closest allowed name, or ''."""
+    match = difflib.get_close_matches(value, list(allowed), n=1, cutoff=0.5)
+    return f" (did you mean '{match[0]}'?)" if match else ""
+
+
+def choices(allowed: Iterable[str]) -> str:
+    """Format allowed names for a message: 'a', 'b' or 'c'."""
+    names = [f"'{a}'" for a in allowed]
+    if len(names) <= 1:
+        return "".join(names)
+    return ", ".join(names[:-1]) + " or " + names[-1]

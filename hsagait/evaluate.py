@@ -1,0 +1,72 @@
+"""Play a gait and measure it: displacement per cycle in the body frame at the start."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hsagait.gait import Gait
+from hsagait.player import check_run, play_steps
+from hsagait.rig import Pose, Rig
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """One evaluation: poses at both boundaries and the per-cycle body-frame displacement."""
+
+    start: Pose
+    end: Pose
+    cycles: int
+    step_delay: float
+    per_cycle: tuple[float, float, float]  # m, m, rad per gait cycle, body frame at start
+    steps_per_cycle: int
+
+    def in_body_lengths(self, body_length: float) -> tuple[float, float, float]:
+        """(x BL, y BL, theta rad) per cycle."""
+        x, y, th = self.per_cycle
+        return (x / body_length, y / body_length, th)
+
+    @property
+    def cycle_time(self) -> float:
+        return self.steps_per_cycle * self.step_delay
+
+    @property
+    def speed_mm_s(self) -> tuple[float, float]:
+        """(x, y) in mm/s."""
+        x, y, _ = self.per_cycle
+        return (1000 * x / self.cycle_time, 1000 * y / self.cycle_time)
+
+
+def measure_pose(rig: Rig, settle_time: float = 0.0) -> Pose:
+    """Wait ``settle_time`` on the rig's clock, then read one pose."""
+    if settle_time > 0:
+        rig.clock.sleep_until(rig.clock.now() + settle_time)
+    return rig.poses.pose()
+
+
+def evaluate(
+    rig: Rig,
+    gait: Gait,
+    cycles: int,
+    step_delay: float,
+    *,
+    start: Pose | None = None,
+    settle_time: float = 0.0,
+) -> Measurement:
+    """Measure (or take ``start``), play ``cycles`` cycles, measure again.
+
+    Passing the previous evaluation's ``end`` as ``start`` gives one measurement per boundary.
+    """
+    check_run(cycles, step_delay)
+    if start is None:
+        start = measure_pose(rig, settle_time)
+    play_steps(rig, gait.steps, cycles, step_delay)
+    end = measure_pose(rig, settle_time)
+    dx, dy, dth = end.relative_to(start)
+    return Measurement(
+        start=start,
+        end=end,
+        cycles=cycles,
+        step_delay=step_delay,
+        per_cycle=(dx / cycles, dy / cycles, dth / cycles),
+        steps_per_cycle=len(gait.steps),
+    )

@@ -1,0 +1,306 @@
+"""Gaits: primitive pairs per leg (plus the neutral third step) or raw 16-state steps.
+
+File format (YAML, ``format: 1``; see docs/file-formats.md)::
+
+    format: 1
+    name: forward
+    legs: {A: [extend, tilt_front], B: [...], C: [...], D: [...]}   # searched form
+    steps: [[16 states], [16 states], [16 states]]                 # always written
+    step_delay: 0.1
+    reward: {preset: forward, coefficients: {a: 1, ..., f: -0.1}}
+    velocity: {mean: [x, y, theta], std: [...], cycles: 15, repeats: 5, step_delay: 0.1}
+    provenance: {robot: sim, seed: 0, date: ..., evaluations: 196, rounds: 1, log: ...}
+
+Velocities are per gait cycle: metres (x, y, body frame) and radians (theta).
+When both ``legs`` and ``steps`` are given they must agree.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from hsagait.config import N_SERVOS, RobotConfig
+from hsagait.errors import ConfigError, GaitError, choices, did_you_mean
+from hsagait.yamlio import atomic_write_text, dump_yaml, read_yaml
+
+GAIT_FORMAT = 1
+NEUTRAL_NAME = "neutral"
+_FIELDS = ("format", "name", "legs", "steps", "step_delay", "reward", "velocity", "provenance")
+
+Pair = tuple[str, str]
+Step = tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Velocity:
+    """Measured velocity per gait cycle: mean and spread of (x m, y m, theta rad)."""
+
+    mean: tuple[float, float, float]
+    std: tuple[float, float, float]
+    cycles: int
+    repeats: int = 1
+    step_delay: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "mean": [float(v) for v in self.mean],
+            "std": [float(v) for v in self.std],
+            "cycles": self.cycles,
+            "repeats": self.repeats,
+        }
+        if self.step_delay is not None:
+            out["step_delay"] = self.step_delay
+        return out
+
+
+@dataclass(frozen=True)
+class Gait:
+    """A gait: its steps (always resolved) and, for searched gaits, the primitive pair per leg."""
+
+    name: str
+    steps: tuple[Step, ...]
+    legs: Mapping[str, Pair] | None = None
+    step_delay: float | None = None
+    reward: Mapping[str, Any] | None = None
+    velocity: Velocity | None = None
+    provenance: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def searched(self) -> bool:
+        """True for the primitive-pair form (the form search and refine work on)."""
+        return self.legs is not None
+
+    def with_(self, **changes: Any) -> Gait:
+        return replace(self, **changes)
+
+
+def steps_from_pairs(config: RobotConfig, pairs: Mapping[str, Pair]) -> tuple[Step, ...]:
+    """Two primitive steps from the per-leg pairs, then the all-neutral step."""
+    first = [0.5] * N_SERVOS
+    second = [0.5] * N_SERVOS
+    for leg in config.legs:
+        a, b = pairs[leg]
+        for slot, servo in enumerate(config.leg_servos(leg)):
+            first[servo] = config.primitive(leg, a)[slot]
+            second[servo] = config.primitive(leg, b)[slot]
+    return (tuple(first), tuple(second), (0.5,) * N_SERVOS)
+
+
+def gait_from_pairs(
+    config: RobotConfig, pairs: Mapping[str, Pair], name: str = "gait", **extra: Any
+) -> Gait:
+    """A searched gait from a primitive pair per leg."""
+    ordered = {leg: (str(pairs[leg][0]), str(pairs[leg][1])) for leg in config.legs}
+    return Gait(name=name, steps=steps_from_pairs(config, ordered), legs=ordered, **extra)
+
+
+def neutral_pairs(config: RobotConfig) -> dict[str, Pair]:
+    """Every leg at (neutral, neutral): the search's start gait."""
+    return {leg: (NEUTRAL_NAME, NEUTRAL_NAME) for leg in config.legs}
+
+
+def _fail(source: str, where: str, message: str) -> GaitError:
+    return GaitError(f"{source}: field '{where}': {message}")
+
+
+def _number(source: str, where: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+        raise _fail(source, where, f"expected a number, got {value!r}")
+    return float(value)
+
+
+def _triple(source: str, where: str, value: Any) -> tuple[float, float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 3:
+        raise _fail(source, where, f"expected [x, y, theta], got {value!r}")
+    a, b, c = (_number(source, f"{where}[{i}]", v) for i, v in enumerate(value))
+    return (a, b, c)
+
+
+def parse_steps(source: str, raw: Any, where: str = "steps") -> tuple[Step, ...]:
+    """Validate raw steps: a non-empty list of 16-state rows, states in [0, 1]."""
+    if not isinstance(raw, list) or not raw:
+        raise _fail(source, where, f"expected a non-empty list of {N_SERVOS}-state rows")
+    steps = []
+    for k, row in enumerate(raw):
+        if not isinstance(row, list) or len(row) != N_SERVOS:
+            got = len(row) if isinstance(row, list) else repr(row)
+            raise _fail(source, f"{where}[{k}]", f"expected {N_SERVOS} servo states, got {got}")
+        states = []
+        for i, v in enumerate(row):
+            s = _number(source, f"{where}[{k}][{i}]", v)
+            if not 0.0 <= s <= 1.0:
+                raise _fail(source, f"{where}[{k}][{i}]", f"state {s:g} is outside [0, 1]")
+            states.append(s)
+        steps.append(tuple(states))
+    return tuple(steps)
+
+
+def parse_gait(data: Any, config: RobotConfig, source: str) -> Gait:
+    """Validate gait data (as loaded from YAML) against the robot config."""
+    if not isinstance(data, dict):
+        raise GaitError(f"{source}: expected a mapping of gait fields, got {type(data).__name__}")
+    for key in data:
+        if key not in _FIELDS:
+            raise _fail(
+                source,
+                str(key),
+                f"unknown field{did_you_mean(str(key), _FIELDS)}; allowed: {', '.join(_FIELDS)}",
+            )
+    fmt = data.get("format")
+    if fmt != GAIT_FORMAT:
+        raise _fail(
+            source, "format", f"version {fmt!r} is not supported; this hsagait reads {GAIT_FORMAT}"
+        )
+    name = data.get("name", Path(source).stem)
+    if not isinstance(name, str) or not name:
+        raise _fail(source, "name", f"expected text, got {name!r}")
+    if "legs" not in data and "steps" not in data:
+        raise GaitError(f"{source}: a gait needs 'legs' (primitive pairs) or 'steps' (raw rows)")
+
+    legs: dict[str, Pair] | None = None
+    if data.get("legs") is not None:
+        raw_legs = data["legs"]
+        if not isinstance(raw_legs, dict):
+            raise _fail(source, "legs", "expected a mapping leg -> [primitive, primitive]")
+        for leg in raw_legs:
+            if leg not in config.legs:
+                raise _fail(
+                    source,
+                    f"legs.{leg}",
+                    f"unknown leg{did_you_mean(str(leg), config.legs)}; legs are {choices(config.legs)}",
+                )
+        missing = [leg for leg in config.legs if leg not in raw_legs]
+        if missing:
+            raise _fail(
+                source,
+                "legs",
+                f"missing leg(s) {', '.join(missing)}; a searched gait names all {len(config.legs)}",
+            )
+        legs = {}
+        for leg in config.legs:
+            pair = raw_legs[leg]
+            if not isinstance(pair, list) or len(pair) != 2:
+                raise _fail(source, f"legs.{leg}", f"expected two primitive names, got {pair!r}")
+            for k, prim in enumerate(pair):
+                try:
+                    config.primitive(leg, str(prim))
+                except ConfigError as exc:
+                    raise _fail(source, f"legs.{leg}[{k}]", str(exc)) from None
+            legs[leg] = (str(pair[0]), str(pair[1]))
+
+    if data.get("steps") is not None:
+        steps = parse_steps(source, data["steps"])
+        if legs is not None:
+            expected = steps_from_pairs(config, legs)
+            if steps != expected:
+                diff = next(
+                    (k, i)
+                    for k in range(max(len(steps), len(expected)))
+                    for i in range(N_SERVOS)
+                    if k >= len(steps) or k >= len(expected) or steps[k][i] != expected[k][i]
+                )
+                raise _fail(
+                    source,
+                    "steps",
+                    f"disagrees with 'legs' (first at step {diff[0]}, servo {diff[1]}); "
+                    "remove one of the two forms or make them match",
+                )
+    else:
+        assert legs is not None
+        steps = steps_from_pairs(config, legs)
+
+    step_delay = None
+    if data.get("step_delay") is not None:
+        step_delay = _number(source, "step_delay", data["step_delay"])
+        if step_delay <= 0:
+            raise _fail(source, "step_delay", f"value {step_delay:g} must be greater than 0")
+
+    reward = data.get("reward")
+    if reward is not None and not isinstance(reward, dict):
+        raise _fail(source, "reward", "expected a mapping {preset, coefficients}")
+
+    velocity = None
+    if data.get("velocity") is not None:
+        v = data["velocity"]
+        if not isinstance(v, dict) or "mean" not in v:
+            raise _fail(
+                source, "velocity", "expected a mapping with 'mean' [x, y, theta] per cycle"
+            )
+        cycles = v.get("cycles", 1)
+        repeats = v.get("repeats", 1)
+        for key, value in (("cycles", cycles), ("repeats", repeats)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise _fail(
+                    source, f"velocity.{key}", f"expected a whole number >= 1, got {value!r}"
+                )
+        vdelay = v.get("step_delay")
+        velocity = Velocity(
+            mean=_triple(source, "velocity.mean", v["mean"]),
+            std=_triple(source, "velocity.std", v.get("std", [0.0, 0.0, 0.0])),
+            cycles=cycles,
+            repeats=repeats,
+            step_delay=None if vdelay is None else _number(source, "velocity.step_delay", vdelay),
+        )
+
+    provenance = data.get("provenance") or {}
+    if not isinstance(provenance, dict):
+        raise _fail(source, "provenance", "expected a mapping")
+    return Gait(
+        name=name,
+        steps=steps,
+        legs=legs,
+        step_delay=step_delay,
+        reward=reward,
+        velocity=velocity,
+        provenance=provenance,
+    )
+
+
+def load_gait(path: Path, config: RobotConfig) -> Gait:
+    """Load and validate a gait file."""
+    return parse_gait(read_yaml(Path(path), GaitError), config, str(path))
+
+
+def gait_to_dict(gait: Gait) -> dict[str, Any]:
+    """Plain data for YAML; the inverse of :func:`parse_gait`."""
+    out: dict[str, Any] = {"format": GAIT_FORMAT, "name": gait.name}
+    if gait.legs is not None:
+        out["legs"] = {leg: list(pair) for leg, pair in gait.legs.items()}
+    out["steps"] = [[float(s) for s in step] for step in gait.steps]
+    if gait.step_delay is not None:
+        out["step_delay"] = gait.step_delay
+    if gait.reward is not None:
+        out["reward"] = dict(gait.reward)
+    if gait.velocity is not None:
+        out["velocity"] = gait.velocity.to_dict()
+    if gait.provenance:
+        out["provenance"] = dict(gait.provenance)
+    return out
+
+
+def save_gait(gait: Gait, path: Path) -> None:
+    """Write a gait file atomically."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise GaitError(f"{path}: folder {path.parent} does not exist")
+    try:
+        atomic_write_text(path, dump_yaml(gait_to_dict(gait)))
+    except OSError as exc:
+        raise GaitError(f"{path}: cannot write ({exc.strerror or exc})") from None
+
+
+def gait_files(folder: Path) -> list[Path]:
+    """The gait files (*.yaml) of a folder, sorted by name."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise GaitError(f"{folder}: not a folder")
+    return sorted(p for p in folder.glob("*.yaml") if p.is_file())
+
+
+def describe_pairs(pairs: Mapping[str, Sequence[str]]) -> str:
+    """'A: extend>tilt_front  B: ...' for tables and logs."""
+    return "  ".join(f"{leg}: {a}>{b}" for leg, (a, b) in pairs.items())
