@@ -225,7 +225,7 @@ class _Reader:
         value = float(value)
         if positive and value <= 0:
             raise self.fail(where, f"value {value:g} must be greater than 0")
-        if low is not None and value < low or high is not None and value > high:
+        if (low is not None and value < low) or (high is not None and value > high):
             raise self.fail(where, f"value {value:g} is outside [{low:g}, {high:g}]")
         return value
 
@@ -234,7 +234,7 @@ class _Reader:
     ) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.fail(where, f"expected a whole number, got {_show(value)}")
-        if low is not None and value < low or high is not None and value > high:
+        if (low is not None and value < low) or (high is not None and value > high):
             bounds = f"[{low}, {high}]" if high is not None else f">= {low}"
             raise self.fail(where, f"value {value} is outside {bounds}")
         return value

@@ -171,14 +171,16 @@ def parse_gait(data: Any, config: RobotConfig, source: str) -> Gait:
                 raise _fail(
                     source,
                     f"legs.{leg}",
-                    f"unknown leg{did_you_mean(str(leg), config.legs)}; legs are {choices(config.legs)}",
+                    f"unknown leg{did_you_mean(str(leg), config.legs)}; "
+                    f"legs are {choices(config.legs)}",
                 )
         missing = [leg for leg in config.legs if leg not in raw_legs]
         if missing:
             raise _fail(
                 source,
                 "legs",
-                f"missing leg(s) {', '.join(missing)}; a searched gait names all {len(config.legs)}",
+                f"missing leg(s) {', '.join(missing)}; "
+                f"a searched gait names all {len(config.legs)}",
             )
         legs = {}
         for leg in config.legs:

@@ -8,9 +8,9 @@ import typer
 from rich.table import Table
 
 from hsagait.cli import common
+from hsagait.errors import GaitError
 from hsagait.evaluate import evaluate
 from hsagait.gait import gait_files, load_gait
-from hsagait.errors import GaitError
 from hsagait.rig import NEUTRAL
 
 

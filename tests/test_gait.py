@@ -1,0 +1,142 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from hsagait.errors import GaitError
+from hsagait.gait import (
+    Gait,
+    Velocity,
+    gait_from_pairs,
+    gait_to_dict,
+    load_gait,
+    neutral_pairs,
+    save_gait,
+    steps_from_pairs,
+)
+
+PAIRS = {
+    "A": ("extend", "tilt_front"),
+    "B": ("contract", "neutral"),
+    "C": ("tilt_left", "tilt_right"),
+    "D": ("neutral", "tilt_back"),
+}
+
+
+def write(tmp_path: Path, data: object) -> Path:
+    path = tmp_path / "g.yaml"
+    path.write_text(data if isinstance(data, str) else yaml.safe_dump(data))
+    return path
+
+
+def test_pairs_make_two_primitive_steps_and_a_neutral_one(config):
+    steps = steps_from_pairs(config, PAIRS)
+    assert len(steps) == 3 and all(len(s) == 16 for s in steps)
+    assert steps[0][0:4] == config.primitive("A", "extend")
+    assert steps[1][0:4] == config.primitive("A", "tilt_front")
+    assert steps[0][4:8] == config.primitive("B", "contract")
+    assert steps[1][12:16] == config.primitive("D", "tilt_back")
+    assert steps[2] == (0.5,) * 16
+    assert steps_from_pairs(config, neutral_pairs(config)) == ((0.5,) * 16,) * 3
+
+
+def test_round_trip_is_exact(config, tmp_path):
+    gait = gait_from_pairs(
+        config,
+        PAIRS,
+        name="forward",
+        step_delay=0.1,
+        reward={"preset": "forward", "coefficients": {"a": 1.0, "e": -0.1}},
+        velocity=Velocity(mean=(0.001, -1e-4, 0.0123), std=(1e-4, 2e-5, 0.001), cycles=15),
+        provenance={"robot": "sim", "seed": 3, "evaluations": 196},
+    )
+    path = tmp_path / "forward.yaml"
+    save_gait(gait, path)
+    again = load_gait(path, config)
+    assert again == gait
+    assert gait_to_dict(again) == gait_to_dict(gait)
+    raw = Gait(name="odd", steps=((0.1234567890123,) * 16, (1.0,) * 16), step_delay=0.2)
+    save_gait(raw, path)
+    assert load_gait(path, config) == raw
+
+
+def test_handcrafted_gait_ships(config, repo):
+    gait = load_gait(repo / "gaits" / "handcrafted.yaml", config)
+    assert not gait.searched
+    assert len(gait.steps) == 11
+    assert gait.steps[0] == config.primitive("A", "extend") * 4
+    assert gait.step_delay == pytest.approx(0.1)
+
+
+def test_legs_and_matching_steps_are_accepted(config, tmp_path):
+    data = gait_to_dict(gait_from_pairs(config, PAIRS))
+    assert load_gait(write(tmp_path, data), config).legs == PAIRS
+
+
+BASE = {"format": 1, "name": "g"}
+ROW = [0.5] * 16
+
+
+@pytest.mark.parametrize(
+    ("data", "expected"),
+    [
+        ({**BASE, "steps": [[0.5] * 15]}, r"'steps\[0\]': expected 16 servo states, got 15"),
+        ({**BASE, "steps": [ROW, [*ROW[:15], 1.5]]}, r"'steps\[1\]\[15\]': state 1.5 is outside"),
+        ({**BASE, "steps": []}, r"'steps': expected a non-empty list"),
+        ({**BASE, "steps": [ROW], "step_delay": 0}, r"'step_delay': value 0 must be greater"),
+        ({**BASE, "legs": {"A": ["extend", "neutral"]}}, r"missing leg\(s\) B, C, D"),
+        (
+            {**BASE, "legs": {**{k: list(v) for k, v in PAIRS.items()}, "E": ["neutral"] * 2}},
+            r"'legs.E': unknown leg",
+        ),
+        (
+            {**BASE, "legs": {**{k: list(v) for k, v in PAIRS.items()}, "B": ["extnd", "neutral"]}},
+            r"'legs.B\[0\]': unknown primitive 'extnd' \(did you mean 'extend'\?\)",
+        ),
+        ({**BASE, "stepz": [ROW]}, r"'stepz': unknown field \(did you mean 'steps'\?\)"),
+        ({**BASE}, r"a gait needs 'legs'"),
+        ({"name": "g", "steps": [ROW]}, r"'format': version None is not supported"),
+    ],
+)
+def test_bad_gaits_are_named(config, tmp_path, data, expected):
+    path = write(tmp_path, data)
+    with pytest.raises(GaitError, match=expected) as info:
+        load_gait(path, config)
+    assert str(info.value).startswith(str(path)) and "\n" not in str(info.value)
+
+
+def test_both_forms_disagreeing_is_refused(config, tmp_path):
+    data = gait_to_dict(gait_from_pairs(config, PAIRS))
+    data["steps"][1][5] = 0.0 if data["steps"][1][5] else 1.0
+    with pytest.raises(
+        GaitError, match=r"'steps': disagrees with 'legs' \(first at step 1, servo 5\)"
+    ):
+        load_gait(write(tmp_path, data), config)
+
+
+def test_yaml_syntax_error_has_line(config, tmp_path):
+    path = write(tmp_path, "format: 1\nsteps:\n  - [0.5, 0.5\n  - foo: ]\n")
+    with pytest.raises(GaitError, match=r"g.yaml: line \d+, column \d+: YAML syntax error"):
+        load_gait(path, config)
+
+
+def test_save_is_atomic_and_checks_folder(config, tmp_path, monkeypatch):
+    path = tmp_path / "keep.yaml"
+    gait = gait_from_pairs(config, PAIRS, name="keep")
+    save_gait(gait, path)
+    before = path.read_text()
+
+    import hsagait.yamlio as yamlio
+
+    def broken_dump(data: object) -> str:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(yamlio.os, "replace", lambda *a: broken_dump(None))
+    with pytest.raises(GaitError, match=r"keep.yaml: cannot write \(No space left on device\)"):
+        save_gait(gait.with_(name="other"), path)
+    assert path.read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.yaml"]  # no temp file left
+    with pytest.raises(GaitError, match=r"folder .* does not exist"):
+        save_gait(gait, tmp_path / "missing" / "x.yaml")
