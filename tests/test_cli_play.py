@@ -1,0 +1,69 @@
+from __future__ import annotations
+
+import re
+
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from hsagait import __version__
+from hsagait.cli.app import app
+
+runner = CliRunner()
+
+
+def run(*args: str):
+    return runner.invoke(app, list(args))
+
+
+def test_version_and_help():
+    assert run("--version").stdout.strip() == f"hsagait {__version__}"
+    result = run("--help")
+    assert result.exit_code == 0
+    for command in ("play", "gaits"):
+        assert command in result.stdout
+    assert run("play", "--help").exit_code == 0
+
+
+def one_line_error(result, pattern: str) -> None:
+    assert result.exit_code == 1, result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: ")
+    assert re.search(pattern, lines[0]), lines[0]
+    assert "Traceback" not in result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [
+        (("play", "missing.yaml"), r"missing.yaml: file not found"),
+        (("play", "GAIT", "--cycles", "0"), r"--cycles: value 0 must be a whole number >= 1"),
+        (("play", "GAIT", "--step-delay", "-0.1"), r"--step-delay: value -0.1 must be greater"),
+        (("play", "GAIT", "--robot", "robo"), r"--robot: unknown robot 'robo'; allowed"),
+        (("play", "GAIT", "--robot", "hsabt"), r"did you mean 'hsabot'"),
+        (("--config", "nope.yaml", "play", "GAIT"), r"nope.yaml: file not found"),
+        (("gaits", "no-such-folder"), r"no-such-folder: not a folder"),
+    ],
+)
+def test_bad_input_gives_one_line(repo, tmp_path, monkeypatch, args, pattern):
+    monkeypatch.chdir(tmp_path)
+    gait = str(repo / "gaits" / "handcrafted.yaml")
+    one_line_error(run(*[gait if a == "GAIT" else a for a in args]), pattern)
+
+
+def test_bad_gait_file_names_the_field(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump({"format": 1, "steps": [[0.5] * 15]}))
+    one_line_error(run("play", "bad.yaml"), r"bad.yaml: field 'steps\[0\]': expected 16 servo")
+
+
+def test_gaits_lists_the_library(repo, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = run("gaits", str(repo / "gaits"))
+    assert result.exit_code == 0, result.output
+    assert "handcrafted.yaml" in result.stdout
+    assert "11 raw steps" in result.stdout
+    (tmp_path / "empty").mkdir()
+    assert "no gait files" in run("gaits", "empty").stdout
