@@ -67,3 +67,13 @@ def test_gaits_lists_the_library(repo, tmp_path, monkeypatch):
     assert "11 raw steps" in result.stdout
     (tmp_path / "empty").mkdir()
     assert "no gait files" in run("gaits", "empty").stdout
+
+
+def test_python_dash_m_runs_the_cli():
+    import subprocess
+    import sys
+
+    result = subprocess.run(
+        [sys.executable, "-m", "hsagait", "--version"], capture_output=True, text=True, check=False
+    )
+    assert result.returncode == 0 and result.stdout.strip() == f"hsagait {__version__}"
