@@ -1,0 +1,73 @@
+"""The sim rig's Robot, Clock and PoseSource: thin views on one :class:`SimWorld`."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from hsagait.errors import RigError
+from hsagait.rig import NEUTRAL, Pose, check_states
+from hsagait.sim.world import SimWorld
+
+
+class SimRobot:
+    """The simulated HSABot's servos. ``apply`` takes any 16-state vector in [0, 1]."""
+
+    def __init__(self, world: SimWorld) -> None:
+        self.world = world
+        self.closed = False
+
+    def apply(self, states: Sequence[float]) -> None:
+        if self.closed:
+            raise RigError("the simulated robot is closed; build a new rig")
+        self.world.set_states(np.array(check_states(states)))
+
+    def neutral(self) -> None:
+        self.apply(NEUTRAL)
+
+    def relax(self) -> None:
+        if not self.closed:
+            self.world.relax()
+
+    def close(self) -> None:
+        """Leave the legs neutral; safe to call twice."""
+        if not self.closed:
+            self.world.set_states(np.array(NEUTRAL))
+            self.closed = True
+
+    def age(self, hours: float) -> None:
+        """Wear the robot as ``hours`` of typical walking would, without simulating them."""
+        if not hours >= 0:
+            raise RigError(f"age: hours {hours!r} must be a number >= 0")
+        self.world.params.age(float(hours))
+        self.world.set_states(self.world.states)
+
+    @property
+    def wear(self) -> np.ndarray:
+        """Accumulated wear per servo (16,), in hours of typical walking."""
+        return self.world.params.wear_hours.ravel().copy()
+
+
+class SimClock:
+    """Physics time. ``sleep_until(t)`` advances the physics to ``t`` (paced if realtime)."""
+
+    def __init__(self, world: SimWorld) -> None:
+        self.world = world
+
+    def now(self) -> float:
+        return self.world.time
+
+    def sleep_until(self, t: float) -> None:
+        self.world.advance_to(t)
+
+
+class GroundTruthPoses:
+    """The body origin's true planar pose, stamped with physics time."""
+
+    def __init__(self, world: SimWorld) -> None:
+        self.world = world
+
+    def pose(self) -> Pose:
+        x, y, theta = self.world.pose()
+        return Pose(x=x, y=y, theta=theta, t=self.world.time)

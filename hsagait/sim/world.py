@@ -1,0 +1,276 @@
+"""The MuJoCo world: model, physics stepping, servo targets, noise, tether and cage.
+
+One :class:`SimWorld` is one simulated robot in its cage. The robot, clock and pose source of
+the sim rig are thin views on it. Physics time is an integer count of timesteps, so clock
+deadlines (k * step_delay) land exactly and runs are bit-reproducible.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hsagait.config import RobotConfig
+from hsagait.sim import hsa
+from hsagait.sim.params import EXTENSION_KP, N_LEGS, TILT_KP, RobotParams
+
+LEG_BODIES = ("leg_A", "leg_B", "leg_C", "leg_D")
+# Each leg's hip sits this far in from the body's corners (m).
+HIP_INSET = (0.015, 0.015)
+# Noise at scale 1: foot friction varies by a spatial field (table surface) and a slow random
+# walk (dust, pad wear); the servos land with some jitter.
+FRICTION_FIELD_SD = 0.15
+FRICTION_DRIFT_SD = 0.10
+FRICTION_DRIFT_TAU = 3.0  # s
+SERVO_JITTER_SD = 0.02  # state units
+# Tether: pull toward the cage centre, TETHER_PULL newtons at the wall, growing as distance^2.
+TETHER_PULL = 0.15
+# Relaxed (unpowered) servos: the HSAs hold their shape only elastically.
+RELAXED_STIFFNESS = 0.2
+# Physics is advanced in chunks of at most this long (s) between noise/tether updates.
+CHUNK = 0.05
+SETTLE_TIME = 1.0
+
+
+def model_path() -> Path:
+    """The packaged MJCF model of the HSABot."""
+    return Path(str(resources.files("hsagait.sim") / "hsabot.xml"))
+
+
+def build_spec(config: RobotConfig) -> mujoco.MjSpec:
+    """The model as an editable MjSpec, sized from the config (body, legs, cage)."""
+    spec = mujoco.MjSpec.from_file(str(model_path()))
+    half_l, half_w = config.body_length / 2, config.body_width / 2
+    spec.geom("chassis").size = [half_l, half_w, 0.015]
+    signs = ((1, 1), (1, -1), (-1, -1), (-1, 1))  # A front-left, B front-right, C, D clockwise
+    for name, (sx, sy) in zip(LEG_BODIES, signs, strict=True):
+        spec.body(name).pos = [sx * (half_l - HIP_INSET[0]), sy * (half_w - HIP_INSET[1]), -0.015]
+    cx, cy = config.workspace.center
+    half = config.workspace.size / 2
+    thick, height = 0.005, 0.05
+    span = half + thick
+    walls = {
+        "wall_px": ([cx + half + thick, cy, height], [thick, span, height]),
+        "wall_nx": ([cx - half - thick, cy, height], [thick, span, height]),
+        "wall_py": ([cx, cy + half + thick, height], [span, thick, height]),
+        "wall_ny": ([cx, cy - half - thick, height], [span, thick, height]),
+    }
+    for name, (pos, size) in walls.items():
+        geom = spec.geom(name)
+        geom.pos = pos
+        geom.size = size
+    floor = spec.geom("floor")
+    floor.pos = [cx, cy, 0.0]
+    floor.size = [half + 0.1, half + 0.1, 0.05]
+    spec.body("body").pos = [cx, cy, 0.08]
+    return spec
+
+
+class FrictionField:
+    """A smooth, seeded random field over the table (unit standard deviation)."""
+
+    def __init__(self, rng: np.random.Generator, terms: int = 8) -> None:
+        wavelength = rng.uniform(0.03, 0.15, size=terms)
+        angle = rng.uniform(0.0, 2 * math.pi, size=terms)
+        k = 2 * math.pi / wavelength
+        self.kx, self.ky = k * np.cos(angle), k * np.sin(angle)
+        self.phase = rng.uniform(0.0, 2 * math.pi, size=terms)
+        self.scale = math.sqrt(2.0 / terms)
+
+    def __call__(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        arg = np.outer(x, self.kx) + np.outer(y, self.ky) + self.phase
+        return self.scale * np.cos(arg).sum(axis=1)
+
+
+class SimWorld:
+    """A simulated HSABot in its cage."""
+
+    def __init__(
+        self,
+        config: RobotConfig,
+        *,
+        customize: Callable[[mujoco.MjSpec], None] | None = None,
+    ) -> None:
+        self.config = config
+        sim = config.sim
+        spec = build_spec(config)
+        if customize is not None:
+            customize(spec)
+        self.spec = spec
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.dt = float(self.model.opt.timestep)
+        self.params = RobotParams.from_config(sim)
+        self.noise = sim.noise
+        self.tether = sim.tether
+        self.realtime = sim.realtime
+        self._noise_rng = np.random.default_rng([sim.seed, 0x4015E])
+        self._field = FrictionField(np.random.default_rng([sim.seed, 0xF1E1D]))
+        self._drift = np.zeros(N_LEGS)
+        m = self.model
+        self._body = m.body("body").id
+        self._feet = np.array([m.geom(f"foot_{leg}").id for leg in "ABCD"])
+        self._root_q = m.jnt_qposadr[m.joint("root").id]
+        self._root_v = m.jnt_dofadr[m.joint("root").id]
+        self._act = np.array(
+            [[m.actuator(f"{leg}_{j}").id for j in ("ext", "pitch", "roll")] for leg in "ABCD"]
+        )
+        self._leg_q = np.array(
+            [
+                m.jnt_qposadr[m.joint(f"{leg}_{j}").id]
+                for leg in "ABCD"
+                for j in ("pitch", "roll", "ext")
+            ]
+        )
+        self._leg_v = np.array(
+            [
+                m.jnt_dofadr[m.joint(f"{leg}_{j}").id]
+                for leg in "ABCD"
+                for j in ("pitch", "roll", "ext")
+            ]
+        )
+        self._states = np.full((N_LEGS, 4), 0.5)
+        self._relaxed = False
+        self._steps = 0
+        self._wall_anchor: tuple[float, float] | None = None
+        self._update_stiffness()
+        self._set_ctrl(self._states, jitter=False)
+        self.place(config.workspace.center, 0.0)
+        self._steps = 0
+        self.data.time = 0.0
+
+    # --- time ---------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Physics time (s) since the robot was set down."""
+        return self._steps * self.dt
+
+    def advance_to(self, t: float, *, pace: bool = True) -> None:
+        """Step the physics until time ``t`` (no-op if already there); pace if realtime."""
+        target = math.ceil(t / self.dt - 1e-6)
+        chunk = max(1, round(CHUNK / self.dt))
+        while self._steps < target:
+            n = min(chunk, target - self._steps)
+            self._update_environment()
+            mujoco.mj_step(self.model, self.data, n)
+            self._steps += n
+            if pace and self.realtime:
+                self._pace()
+
+    def _pace(self) -> None:
+        now = time.monotonic()
+        if self._wall_anchor is None:
+            self._wall_anchor = (now, self.time)
+        wall0, sim0 = self._wall_anchor
+        due = wall0 + (self.time - sim0)
+        if due - now > 0:
+            time.sleep(due - now)
+        elif now - due > 0.25:
+            self._wall_anchor = (now, self.time)  # fell behind: do not burst to catch up
+
+    # --- servos ---------------------------------------------------------------------------
+    def set_states(self, states: np.ndarray) -> None:
+        """Command all 16 servo states (already validated); counts wear."""
+        grid = np.asarray(states, dtype=float).reshape(N_LEGS, 4)
+        self.params.add_travel(np.abs(grid - self._states))
+        self._states = grid
+        self._relaxed = False
+        self._update_stiffness()
+        self._set_ctrl(grid, jitter=True)
+
+    def relax(self) -> None:
+        """Servos off: the HSAs spring back toward their rest shape and hold it only softly."""
+        self._relaxed = True
+        self._states = np.full((N_LEGS, 4), 0.5)
+        self._update_stiffness()
+        self._set_ctrl(self._states, jitter=False)
+
+    def _set_ctrl(self, grid: np.ndarray, *, jitter: bool) -> None:
+        if jitter and self.noise > 0:
+            jitter_sd = SERVO_JITTER_SD * self.noise
+            grid = np.clip(grid + jitter_sd * self._noise_rng.standard_normal(grid.shape), 0, 1)
+        targets = hsa.joint_targets(grid, self.params.effective_strength(), self.params.mount_yaw)
+        targets[:, 0] += self.params.rest_length
+        self.data.ctrl[self._act.ravel()] = targets.ravel()
+
+    def _update_stiffness(self) -> None:
+        stiffness = self.params.effective_stiffness()
+        if self._relaxed:
+            stiffness = stiffness * RELAXED_STIFFNESS
+        kp = np.stack([EXTENSION_KP * stiffness, TILT_KP * stiffness, TILT_KP * stiffness], -1)
+        ids = self._act.ravel()
+        self.model.actuator_gainprm[ids, 0] = kp.ravel()
+        self.model.actuator_biasprm[ids, 1] = -kp.ravel()
+
+    @property
+    def states(self) -> np.ndarray:
+        """The 16 commanded servo states."""
+        return self._states.ravel().copy()
+
+    # --- environment ----------------------------------------------------------------------
+    def _update_environment(self) -> None:
+        friction = self.params.foot_friction
+        if self.noise > 0:
+            feet = self.data.geom_xpos[self._feet]
+            decay = math.exp(-CHUNK / FRICTION_DRIFT_TAU)
+            kick = math.sqrt(1.0 - decay * decay)
+            self._drift = decay * self._drift + kick * self._noise_rng.standard_normal(N_LEGS)
+            variation = FRICTION_FIELD_SD * self._field(feet[:, 0], feet[:, 1])
+            variation = variation + FRICTION_DRIFT_SD * self._drift
+            friction = friction * np.clip(1.0 + self.noise * variation, 0.2, 2.0)
+        self.model.geom_friction[self._feet, 0] = friction
+        if self.tether:
+            cx, cy = self.config.workspace.center
+            half = self.config.workspace.size / 2
+            x, y = self.data.qpos[self._root_q : self._root_q + 2]
+            dx, dy = x - cx, y - cy
+            r = math.hypot(dx, dy)
+            pull = TETHER_PULL * (r / half) ** 2
+            if r > 1e-9:
+                self.data.xfrc_applied[self._body, 0:2] = (-pull * dx / r, -pull * dy / r)
+        else:
+            self.data.xfrc_applied[self._body, 0:2] = 0.0
+
+    # --- pose and placement ---------------------------------------------------------------
+    def pose(self) -> tuple[float, float, float]:
+        """Body origin (x, y, m) and heading (rad, CCW) in the table frame."""
+        q = self.data.qpos
+        x, y = float(q[self._root_q]), float(q[self._root_q + 1])
+        w, qx, qy, qz = q[self._root_q + 3 : self._root_q + 7]
+        theta = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+        return x, y, theta
+
+    def upright(self) -> float:
+        """z component of the body's up axis (1 upright, < 0 upside down)."""
+        return float(self.data.xmat[self._body][8])
+
+    def place(self, xy: tuple[float, float], theta: float) -> None:
+        """Set the robot down at ``xy`` with heading ``theta``, legs as commanded; let it settle."""
+        q, v = self.data.qpos, self.data.qvel
+        r = self._root_q
+        q[r : r + 3] = (xy[0], xy[1], 0.08)
+        q[r + 3 : r + 7] = (math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2))
+        v[self._root_v : self._root_v + 6] = 0.0
+        q[self._leg_q] = 0.0
+        v[self._leg_v] = 0.0
+        ids = self._act.ravel()
+        self.data.act[self.model.actuator_actadr[ids]] = self.data.ctrl[ids]
+        self.data.xfrc_applied[:] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self.advance_to(self.time + SETTLE_TIME, pace=False)
+        self._wall_anchor = None
+
+    def recenter(self, *, reset_heading: bool = False) -> None:
+        """Carry the robot back to the workspace centre (heading kept unless reset), neutral."""
+        _, _, theta = self.pose()
+        self._states = np.full((N_LEGS, 4), 0.5)
+        self._relaxed = False
+        self._update_stiffness()
+        self._set_ctrl(self._states, jitter=False)
+        self.place(self.config.workspace.center, 0.0 if reset_heading else theta)
