@@ -1,0 +1,158 @@
+"""Figures: target vs actual path of a trace (like the paper's N figure), and the gait
+velocity bar chart (like the paper's velocity figure). Matplotlib with the Agg backend."""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+from hsagait.config import WorkspaceConfig
+from hsagait.errors import TraceError
+from hsagait.gait import Velocity
+from hsagait.trace.log import CORRECTION, PoseLog
+
+
+def _pyplot():  # type: ignore[no-untyped-def]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> None:  # type: ignore[no-untyped-def]
+    path = Path(path)
+    if str(path.parent) and not path.parent.is_dir():
+        raise TraceError(f"{path}: folder {path.parent} does not exist")
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=120)
+    try:
+        _atomic_write_bytes(path, buffer.getvalue())
+    except OSError as exc:
+        raise TraceError(f"{path}: cannot write the plot ({exc.strerror or exc})") from None
+
+
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Temp file in the same folder, fsync, rename: a reader never sees half a PNG."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def plot_trace(
+    runs: Sequence[tuple[str, PoseLog]],
+    path: Path,
+    workspace: WorkspaceConfig,
+    title: str = "",
+) -> None:
+    """Target path, each run's actual path (approach dotted), start, end and corrections."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 6.4))
+    try:
+        target = runs[0][1].path
+        tx, ty = zip(*target, strict=True)
+        ax.plot(tx, ty, "k--", lw=1.5, label="target", zorder=1)
+        colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
+        for n, (label, log) in enumerate(runs):
+            colour = colours[n % len(colours)]
+            rows = log.rows
+            if not rows:
+                continue
+            path_rows = [r for r in rows if r.phase == "path"]
+            approach = [r for r in rows if r.phase != "path"]
+            if approach:
+                joined = approach + path_rows[:1]
+                ax.plot(
+                    [r.pose.x for r in joined], [r.pose.y for r in joined], ":", color=colour, lw=1
+                )
+            if path_rows:
+                ax.plot(
+                    [r.pose.x for r in path_rows],
+                    [r.pose.y for r in path_rows],
+                    "-",
+                    color=colour,
+                    lw=1.8,
+                    label=label,
+                )
+            fixes = [r for r in rows if r.event == CORRECTION]
+            if fixes:
+                ax.plot(
+                    [r.pose.x for r in fixes],
+                    [r.pose.y for r in fixes],
+                    "x",
+                    color=colour,
+                    ms=5,
+                    label=f"{label}: corrections ({log.summary().corrections})",
+                )
+            first = path_rows[0] if path_rows else rows[0]
+            ax.plot(first.pose.x, first.pose.y, "o", color=colour, mfc="white", ms=8)
+            ax.plot(rows[-1].pose.x, rows[-1].pose.y, "s", color=colour, ms=7)
+        ax.plot([], [], "ko", mfc="white", ms=8, label="start")
+        ax.plot([], [], "ks", ms=7, label="end")
+        half = workspace.size / 2
+        cx, cy = workspace.center
+        for inset, style in ((0.0, "-"), (workspace.margin, ":")):
+            h = half - inset
+            ax.plot(
+                [cx - h, cx + h, cx + h, cx - h, cx - h],
+                [cy - h, cy - h, cy + h, cy + h, cy - h],
+                style,
+                color="0.6",
+                lw=1,
+            )
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m, table frame)")
+        ax.set_ylabel("y (m, table frame)")
+        if title:
+            ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=8, loc="best")
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        _save(fig, path)
+    finally:
+        plt.close(fig)
+
+
+def plot_velocities(
+    rows: Sequence[tuple[str, Velocity]], body_length: float, path: Path, title: str = ""
+) -> None:
+    """Bar chart of mean velocity per gait cycle with spread: x, y in BL/cycle, θ in rad/cycle."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.3 * len(rows) + 2), 4.2))
+    try:
+        width = 0.26
+        labels = ("x (BL/cycle)", "y (BL/cycle)", "θ (rad/cycle)")
+        colours = ("tab:blue", "tab:orange", "tab:green")
+        for axis in range(3):
+            scale = 1.0 if axis == 2 else 1.0 / body_length
+            ax.bar(
+                [i + (axis - 1) * width for i in range(len(rows))],
+                [v.mean[axis] * scale for _, v in rows],
+                width,
+                yerr=[v.std[axis] * scale for _, v in rows],
+                capsize=3,
+                color=colours[axis],
+                label=labels[axis],
+            )
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_xticks(range(len(rows)))
+        ax.set_xticklabels([name for name, _ in rows])
+        ax.set_ylabel("mean velocity per gait cycle")
+        ax.set_title(title or "gait velocities (error bars: one standard deviation)", fontsize=10)
+        ax.legend(fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+        fig.tight_layout()
+        _save(fig, path)
+    finally:
+        plt.close(fig)

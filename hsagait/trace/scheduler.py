@@ -1,0 +1,247 @@
+"""Closed-loop gait scheduling (the paper's "Closed Loop Control").
+
+Each segment plays its primary gait (forward/backward on a translation, turn-left/turn-right
+on a rotation) in runs of at most ``check_every`` cycles. After each run the drift relative
+to the segment is measured: on a translation the lateral offset (body y) and the heading
+error; on a rotation the offset from the pivot along body x and y. When a component exceeds
+its tolerance, the corrective gait that moves against it (±y or ±θ on a translation, ±x or
+±y on a rotation) runs until that drift is back near zero (within half a cycle of motion,
+past zero, or under a tenth of the tolerance). A segment ends when the along-track progress
+or the heading is within half a cycle of its target.
+
+Cycle counts are sized from each gait's rate along its axis: the stored mean velocity to
+begin with, then the rate measured on this run (wear changes it), so a segment ends close
+to its target rather than up to ``check_every`` cycles past it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+from hsagait.errors import TraceError
+from hsagait.rig import Pose, Rig, wrap_angle
+from hsagait.trace.driver import Driver, Observer, TraceResult, chunk
+from hsagait.trace.library import AXIS_NAMES, GAIT_AXES, GaitLibrary, gait_for
+from hsagait.trace.log import CORRECTION, PRIMARY, START, PoseLog
+from hsagait.trace.paths import Polyline
+from hsagait.trace.segments import ROTATE, Segment, decompose
+
+NEAR_ZERO = 0.1  # fraction of the tolerance that counts as "back near zero"
+STALL_RUNS = 3  # primary runs in a row without progress before the trace gives up
+MAX_CORRECTION_RUNS = 12  # corrective runs on one component before the trace gives up
+MAX_CORRECTIONS_PER_CHECK = 6  # corrective gaits in a row before the primary resumes
+
+
+class Rates:
+    """Per-gait motion per cycle along the gait's own axis (positive), learned as it goes."""
+
+    def __init__(self, library: GaitLibrary) -> None:
+        self.values: dict[str, float] = {}
+        for name in library.gaits:
+            stored = library.rate(name)
+            sign = GAIT_AXES[name][1]
+            if stored is not None and stored * sign > 0:
+                self.values[name] = stored * sign
+
+    def get(self, name: str) -> float | None:
+        return self.values.get(name)
+
+    def update(self, name: str, moved: float, cycles: int) -> None:
+        """Blend in a run's measured motion (along the gait's direction) per cycle."""
+        if cycles < 1:
+            return
+        rate = moved / cycles
+        if rate <= 0:
+            return
+        old = self.values.get(name)
+        self.values[name] = rate if old is None else 0.5 * (old + rate)
+
+
+Errors = Callable[[Pose], tuple[float, float, float]]
+
+
+class ClosedLoop:
+    """The scheduler for one trace; see the module docstring."""
+
+    def __init__(
+        self,
+        driver: Driver,
+        tolerance: tuple[float, float, float],
+        check_every: int,
+        *,
+        lookahead: bool = True,
+    ) -> None:
+        for i, tol in enumerate(tolerance):
+            if not tol > 0:
+                raise TraceError(f"tolerance {AXIS_NAMES[i]}: value {tol:g} must be greater than 0")
+        if check_every < 1:
+            raise TraceError(f"check every: value {check_every} must be a whole number >= 1")
+        self.driver = driver
+        self.tolerance = tolerance
+        self.k = check_every
+        self.lookahead = lookahead
+        self.rates = Rates(driver.library)
+
+    # -- drift relative to a segment ------------------------------------------------------
+
+    @staticmethod
+    def translation_errors(seg: Segment) -> Errors:
+        """(along-track progress, lateral offset, heading error) in the segment's frame."""
+        frame = Pose(seg.start[0], seg.start[1], seg.heading, 0.0)
+
+        def errors(pose: Pose) -> tuple[float, float, float]:
+            along, lateral, dtheta = pose.relative_to(frame)
+            return (along, lateral, dtheta)
+
+        return errors
+
+    @staticmethod
+    def rotation_errors(seg: Segment) -> Errors:
+        """(offset from the pivot along body x, along body y, heading still to turn)."""
+
+        def errors(pose: Pose) -> tuple[float, float, float]:
+            dx, dy = pose.x - seg.start[0], pose.y - seg.start[1]
+            c, s = math.cos(pose.theta), math.sin(pose.theta)
+            return (c * dx + s * dy, -s * dx + c * dy, wrap_angle(seg.heading - pose.theta))
+
+        return errors
+
+    # -- the loop -------------------------------------------------------------------------
+
+    def run_segment(self, index: int, seg: Segment, pose: Pose) -> Pose:
+        d = self.driver
+        primary = seg.primary_gait
+        if seg.kind == ROTATE:
+            errors = self.rotation_errors(seg)
+            watched = (0, 1)
+            sign = 1 if seg.turn > 0 else -1
+
+            def remaining(p: Pose) -> float:
+                return errors(p)[2] * sign
+
+        else:
+            errors = self.translation_errors(seg)
+            watched = (1, 2)
+
+            def remaining(p: Pose) -> float:
+                return seg.length - errors(p)[0] * seg.direction
+
+        d.say(f"segment {index + 1}/{len(d.segments)} ({seg.phase}): {seg.describe()}")
+        stalled = 0
+        drift = [0.0, 0.0, 0.0]  # per-cycle drift of each component over the last primary run
+        while True:
+            rate = self.rates.get(primary)
+            ahead = chunk(remaining(pose), rate, self.k) if self.lookahead else 0
+            pose = self.correct(index, seg, pose, errors, watched, drift, ahead)
+            left = remaining(pose)
+            rate = self.rates.get(primary)
+            if left <= (rate / 2 if rate else 0.0):
+                return pose
+            cycles = chunk(left, rate, self.k)
+            before = errors(pose)
+            pose = d.play(primary, cycles, PRIMARY, index)
+            after = errors(pose)
+            drift = [(after[a] - before[a]) / cycles for a in range(3)]
+            moved = left - remaining(pose)
+            self.rates.update(primary, moved, cycles)
+            stalled = stalled + 1 if moved <= 0 else 0
+            if stalled >= STALL_RUNS:
+                raise TraceError(
+                    f"segment {index + 1} ({seg.describe()}): gait '{primary}' made no progress "
+                    f"in {STALL_RUNS} runs; check it with `hsagait measure` or re-learn it"
+                )
+
+    def correct(
+        self,
+        index: int,
+        seg: Segment,
+        pose: Pose,
+        errors: Errors,
+        watched: tuple[int, ...],
+        drift: list[float],
+        ahead: int,
+    ) -> Pose:
+        """While a watched drift component exceeds its tolerance (or, with lookahead, would
+        exceed it within the next ``ahead`` primary cycles at the last measured ``drift``
+        per cycle), run its corrective gait."""
+        given_up: set[int] = set()
+        for attempt in range(MAX_CORRECTIONS_PER_CHECK):
+            e = errors(pose)
+            over = []
+            for a in watched:
+                if a in given_up:
+                    continue
+                predicted = e[a] + (drift[a] * ahead if attempt == 0 else 0.0)
+                worst = max(abs(e[a]), abs(predicted))
+                if worst > self.tolerance[a]:
+                    over.append((worst / self.tolerance[a], a))
+            if not over:
+                return pose
+            _, axis = max(over)
+            gait = gait_for(axis, -1 if e[axis] > 0 else 1)
+            pose, improved = self.drive_to_zero(index, seg, pose, errors, axis, gait)
+            if not improved:
+                given_up.add(axis)
+        return pose
+
+    def drive_to_zero(
+        self, index: int, seg: Segment, pose: Pose, errors: Errors, axis: int, gait: str
+    ) -> tuple[Pose, bool]:
+        """Run ``gait`` until drift component ``axis`` is back near zero."""
+        d = self.driver
+        first = errors(pose)[axis]
+        start_sign = 1 if first > 0 else -1
+        near = NEAR_ZERO * self.tolerance[axis]
+        played = False
+        for _ in range(MAX_CORRECTION_RUNS):
+            e = errors(pose)[axis]
+            rate = self.rates.get(gait)
+            if e * start_sign <= near or (rate is not None and abs(e) <= rate / 2):
+                return pose, played
+            cycles = chunk(abs(e), rate, self.k)
+            pose = d.play(gait, cycles, CORRECTION, index)
+            played = True
+            self.rates.update(gait, (e - errors(pose)[axis]) * start_sign, cycles)
+        e = errors(pose)[axis]
+        if abs(e) > self.tolerance[axis]:
+            unit = "rad" if axis == 2 else "m"
+            raise TraceError(
+                f"segment {index + 1} ({seg.describe()}): drift {AXIS_NAMES[axis]} "
+                f"{e:+.3f} {unit} did not come back under tolerance with gait '{gait}'"
+            )
+        return pose, played
+
+
+def trace_closed_loop(
+    rig: Rig,
+    path: Polyline,
+    library: GaitLibrary,
+    *,
+    tolerance: tuple[float, float, float] | None = None,
+    check_every: int | None = None,
+    log_path: Path | None = None,
+    observer: Observer | None = None,
+    lookahead: bool = True,
+) -> TraceResult:
+    """Trace ``path`` (table frame) under closed-loop control; the robot ends at neutral.
+
+    Raises :class:`~hsagait.trace.driver.TraceStopped` (log saved) on a safety stop.
+    """
+    config = rig.config.trace
+    log = PoseLog(path=path, mode="closed loop")
+    driver = Driver(rig, library, log, observer=observer)
+    loop = ClosedLoop(
+        driver,
+        tolerance if tolerance is not None else config.tolerance,
+        check_every if check_every is not None else config.check_every,
+        lookahead=lookahead,
+    )
+    with driver.session(log_path):
+        pose = driver.read_pose()
+        driver.segments = decompose(path, (pose.x, pose.y), pose.theta)
+        driver.record(pose, START, 0)
+        for index, seg in enumerate(driver.segments):
+            pose = loop.run_segment(index, seg, pose)
+    return driver.result(log_path)
