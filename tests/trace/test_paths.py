@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
@@ -41,7 +42,7 @@ def test_every_letter_is_a_continuous_polyline():
     for name in known_letters():
         points = letter(name)
         assert len(points) >= 2
-        assert all(math.dist(a, b) > 0 for a, b in zip(points, points[1:], strict=False))
+        assert all(math.dist(a, b) > 0 for a, b in itertools.pairwise(points))
 
 
 def test_unknown_letter_lists_known_ones():
