@@ -63,6 +63,10 @@ def _register() -> None:
 
     play.register(app)
 
+    from hsagait.cli import search
+
+    search.register(app)
+
 
 _register()
 
