@@ -1,0 +1,239 @@
+"""The host end of the servo link: one command, one checked reply, retried when the line fails.
+
+:class:`ServoLink` speaks docs/protocol.md over any pyserial-like port (``read``, ``write``,
+``in_waiting``, ``timeout``, ``reset_input_buffer``, ``close``). Sequence numbers run 1..255
+(0 is the device's "unknown"); a retransmission reuses the sequence number, and every command
+is idempotent, so a retry after a lost reply is harmless. Replies with another sequence number
+(late answers to an earlier attempt, answers to line noise) are skipped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import struct
+import threading
+import time
+from collections import deque
+from collections.abc import Sequence
+from typing import Any
+
+from hsagait.errors import HardwareError
+from hsagait.hardware import protocol as p
+
+
+class ServoLink:
+    """Framed, checked, retried commands to the servo firmware."""
+
+    def __init__(self, port: Any, *, name: str, timeout: float = 0.2, retries: int = 3) -> None:
+        self._port = port
+        self.name = name
+        self.timeout = timeout
+        self.retries = retries
+        self._seq = 0
+        self._splitter = p.FrameSplitter()
+        self._frames: deque[bytes] = deque()
+        self._lock = threading.RLock()
+        self._closed = False
+        self.retransmissions = 0
+        self.last_clamped = 0
+
+    @classmethod
+    def open(
+        cls, spec: str, *, baudrate: int = 115200, timeout: float = 0.2, retries: int = 3
+    ) -> ServoLink:
+        """Open ``spec`` (device path, ``auto`` or pyserial URL) and drop stale input."""
+        from hsagait.hardware.ports import open_port, resolve_port
+
+        name = resolve_port(spec)
+        port = open_port(name, baudrate=baudrate, timeout=timeout)
+        link = cls(port, name=name, timeout=timeout, retries=retries)
+        try:
+            port.reset_input_buffer()
+        except Exception as exc:
+            link.close()
+            raise HardwareError(f"serial port {name}: cannot use it ({exc})") from None
+        return link
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def close(self) -> None:
+        """Close the port; safe to call twice."""
+        if self._closed:
+            return
+        self._closed = True
+        with contextlib.suppress(Exception):  # a vanished device must not mask the real error
+            self._port.close()
+
+    def __enter__(self) -> ServoLink:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- the transaction ------------------------------------------------------------------
+
+    def _next_seq(self) -> int:
+        self._seq = self._seq % 255 + 1
+        return self._seq
+
+    def transact(self, command: int, payload: bytes = b"") -> p.Reply:
+        """Send one command and return its OK reply; retry transient failures, then raise."""
+        with self._lock:
+            if self._closed:
+                raise HardwareError(f"servo link on {self.name} is closed")
+            name = _command_name(command)
+            seq = self._next_seq()
+            frame = p.encode_command(command, seq, payload)
+            problem = "no attempt made"
+            for attempt in range(self.retries + 1):
+                if attempt:
+                    self.retransmissions += 1
+                self._write(frame)
+                reply = self._await(command, seq)
+                if reply is None:
+                    problem = f"no reply within {self.timeout:g} s"
+                    continue
+                if reply.status == p.Status.OK:
+                    return reply
+                status = p.Status(reply.status) if reply.status in iter(p.Status) else None
+                text = p.STATUS_TEXT.get(status, f"status {reply.status}")  # type: ignore[arg-type]
+                if status not in p.TRANSIENT:
+                    raise HardwareError(
+                        f"servo device on {self.name} refused {name}: {text} "
+                        f"(status {reply.status})"
+                    )
+                problem = text
+            raise HardwareError(
+                f"servo device on {self.name}: {name} failed after {self.retries + 1} "
+                f"attempt(s): {problem}; check the USB cable and that the hsagait firmware runs "
+                f"(`hsagait doctor`)"
+            )
+
+    def _write(self, frame: bytes) -> None:
+        try:
+            self._port.write(frame)
+            flush = getattr(self._port, "flush", None)
+            if callable(flush):
+                flush()
+        except Exception as exc:
+            raise HardwareError(
+                f"serial port {self.name}: write failed ({exc.__class__.__name__}: {exc}); "
+                f"is the device still plugged in?"
+            ) from None
+
+    def _await(self, command: int, seq: int) -> p.Reply | None:
+        deadline = time.monotonic() + self.timeout
+        expected = command | p.REPLY_BIT
+        while True:
+            while self._frames:
+                reply = p.decode_reply(self._frames.popleft())
+                if reply is None or reply.seq != seq:
+                    continue  # corrupt, or an answer to something else
+                if reply.kind in (expected, p.NAK):
+                    return reply
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return None
+            self._frames.extend(self._splitter.feed(self._read(remaining)))
+
+    def _read(self, timeout: float) -> bytes:
+        try:
+            self._port.timeout = timeout
+            data = self._port.read(1)
+            waiting = self._port.in_waiting if data else 0
+            if waiting:
+                data += self._port.read(waiting)
+            return bytes(data)
+        except Exception as exc:
+            raise HardwareError(
+                f"serial port {self.name}: read failed ({exc.__class__.__name__}: {exc}); "
+                f"is the device still plugged in?"
+            ) from None
+
+    def send_raw(self, data: bytes) -> None:
+        """Write raw bytes (tests and fault injection)."""
+        with self._lock:
+            self._write(data)
+
+    # -- commands -------------------------------------------------------------------------
+
+    def identify(self) -> p.Identity:
+        return p.parse_identity(self.transact(p.Command.IDENTIFY).payload)
+
+    def set_all(self, pulses_us: Sequence[int]) -> int:
+        """Set all 16 channels (µs; 0 turns a channel off); returns the clamped-channel mask."""
+        if len(pulses_us) != p.CHANNELS:
+            raise HardwareError(f"set_all needs {p.CHANNELS} pulses, got {len(pulses_us)}")
+        payload = struct.pack("<16H", *(_u16(v, "pulse") for v in pulses_us))
+        return self._clamped(self.transact(p.Command.SET_ALL, payload))
+
+    def set_one(self, channel: int, pulse_us: int) -> int:
+        """Set one channel (µs); returns the clamped-channel mask."""
+        payload = struct.pack("<BH", _channel(channel), _u16(pulse_us, "pulse"))
+        return self._clamped(self.transact(p.Command.SET_ONE, payload))
+
+    def neutral(self) -> int:
+        """Every channel to its configured neutral pulse."""
+        return self._clamped(self.transact(p.Command.NEUTRAL))
+
+    def relax(self) -> None:
+        """Every output off (servos limp)."""
+        self.transact(p.Command.RELAX)
+
+    def status(self, *, clear: bool = False) -> p.DeviceStatus:
+        """Flags, outputs and counters; ``clear`` resets the sticky flags after reading."""
+        return p.parse_status(self.transact(p.Command.STATUS, bytes([1 if clear else 0])).payload)
+
+    def configure_watchdog(self, timeout_s: float, action: str) -> None:
+        ms = round(timeout_s * 1000)
+        if not p.WATCHDOG_MIN_MS <= ms <= p.WATCHDOG_MAX_MS:
+            raise HardwareError(
+                f"watchdog timeout {timeout_s:g} s is outside "
+                f"[{p.WATCHDOG_MIN_MS / 1000:g}, {p.WATCHDOG_MAX_MS / 1000:g}] s"
+            )
+        if action not in ("neutral", "relax"):
+            raise HardwareError(f"watchdog action '{action}' is not allowed; use neutral or relax")
+        self.transact(p.Command.WATCHDOG, struct.pack("<HB", ms, 1 if action == "relax" else 0))
+
+    def set_limits(self, channel: int, min_us: int, neutral_us: int, max_us: int) -> int:
+        """Safe pulse range and watchdog neutral of one channel; returns the clamped mask."""
+        payload = struct.pack(
+            "<BHHH",
+            _channel(channel),
+            _u16(min_us, "min"),
+            _u16(neutral_us, "neutral"),
+            _u16(max_us, "max"),
+        )
+        return self._clamped(self.transact(p.Command.LIMITS, payload))
+
+    def configure_pwm(self, oscillator_hz: int) -> int:
+        """Tell the device its PCA9685's measured oscillator frequency; returns PRE_SCALE."""
+        reply = self.transact(p.Command.PWM, struct.pack("<I", int(oscillator_hz)))
+        return reply.payload[0]
+
+    def _clamped(self, reply: p.Reply) -> int:
+        mask = struct.unpack("<H", reply.payload[:2])[0] if len(reply.payload) >= 2 else 0
+        self.last_clamped = mask
+        return mask
+
+
+def _command_name(command: int) -> str:
+    try:
+        return p.Command(command).name
+    except ValueError:
+        return f"command 0x{command:02x}"
+
+
+def _channel(channel: int) -> int:
+    if isinstance(channel, bool) or not isinstance(channel, int) or not 0 <= channel < p.CHANNELS:
+        raise HardwareError(f"channel {channel!r} is outside 0-{p.CHANNELS - 1}")
+    return channel
+
+
+def _u16(value: float, what: str) -> int:
+    v = round(value)
+    if not 0 <= v <= 0xFFFF:
+        raise HardwareError(f"{what} {value!r} µs does not fit the protocol's 0-65535 µs field")
+    return v
