@@ -67,6 +67,11 @@ def _register() -> None:
 
     search.register(app)
 
+    from hsagait.cli import measure, trace
+
+    trace.register(app)
+    measure.register(app)
+
 
 _register()
 

@@ -154,6 +154,15 @@ def translate(points: Polyline, dx: float, dy: float) -> Polyline:
     return tuple((x + dx, y + dy) for x, y in points)
 
 
+def check_placement(placement: str) -> None:
+    """Refuse an unknown placement name."""
+    if placement not in PLACEMENTS:
+        raise TraceError(
+            f"--place: unknown placement '{placement}'{did_you_mean(placement, PLACEMENTS)}; "
+            f"allowed: {choices(PLACEMENTS)}"
+        )
+
+
 def place(
     points: Polyline, placement: str, workspace: WorkspaceConfig, robot: Point | None = None
 ) -> Polyline:
@@ -162,6 +171,7 @@ def place(
     ``center``: its bounding box centred on the cage centre; ``robot``: its first point at
     ``robot`` (the robot's current position); ``table``: as given (table-frame coordinates).
     """
+    check_placement(placement)
     if placement == "table":
         return points
     if placement == "center":
@@ -172,10 +182,7 @@ def place(
         if robot is None:
             raise TraceError("placement 'robot' needs the robot's position")
         return translate(points, robot[0] - points[0][0], robot[1] - points[0][1])
-    raise TraceError(
-        f"--place: unknown placement '{placement}'{did_you_mean(placement, PLACEMENTS)}; "
-        f"allowed: {choices(PLACEMENTS)}"
-    )
+    return points
 
 
 def check_in_workspace(points: Polyline, workspace: WorkspaceConfig, source: str) -> None:

@@ -1,0 +1,126 @@
+"""`hsagait measure GAIT...`: repeated velocity measurement, stored back into the gait files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from hsagait.cli import common
+from hsagait.errors import GaitError
+from hsagait.gait import Gait, Velocity, load_gait
+from hsagait.measure import measure_gait, store_velocity
+from hsagait.rig import Pose, Rig
+from hsagait.trace.plots import plot_velocities
+
+
+def _recover(rig: Rig):  # type: ignore[no-untyped-def]
+    """Near the wall: the simulator carries the robot back; on hardware the user does."""
+    if rig.recenter is not None:
+
+        def carry(_: Pose) -> None:
+            rig.recenter()
+
+        return carry
+
+    def ask(pose: Pose) -> None:
+        common.err_console.print(
+            f"measure paused: robot at ({pose.x:+.3f}, {pose.y:+.3f}) m is near the cage wall."
+        )
+        try:
+            typer.prompt(
+                "Move the robot back to the cage centre (tags visible), then press Enter",
+                default="",
+                show_default=False,
+                err=True,
+            )
+        except typer.Abort:
+            raise KeyboardInterrupt from None
+
+    return ask
+
+
+def _table(rows: list[tuple[str, Velocity, float]], body_length: float, title: str) -> Table:
+    table = Table(title=title)
+    for col in ("gait", "x BL/cycle", "y BL/cycle", "θ rad/cycle", "x mm/s", "y mm/s", "θ deg/s"):
+        table.add_column(col, justify="left" if col == "gait" else "right")
+    for name, v, cycle_time in rows:
+        (x, y, th), (sx, sy, sth) = v.mean, v.std
+        table.add_row(
+            name,
+            f"{x / body_length:+.4f} ± {sx / body_length:.4f}",
+            f"{y / body_length:+.4f} ± {sy / body_length:.4f}",
+            f"{th:+.4f} ± {sth:.4f}",
+            f"{1000 * x / cycle_time:+.2f}",
+            f"{1000 * y / cycle_time:+.2f}",
+            f"{57.29578 * th / cycle_time:+.2f}",
+        )
+    return table
+
+
+def measure(
+    ctx: typer.Context,
+    gait_files: list[Path] = typer.Argument(..., help="Gait files to measure (updated in place)."),
+    cycles: int = typer.Option(10, "--cycles", "-n", help="Gait cycles per measurement."),
+    repeats: int = typer.Option(5, "--repeats", "-r", help="Measurements per gait."),
+    step_delay: float | None = typer.Option(
+        None, "--step-delay", help="Seconds per step (default: the gait's, else the config's)."
+    ),
+    plot: Path | None = typer.Option(
+        None, "--plot", help="Bar chart PNG of the velocities (like the paper's figure)."
+    ),
+    store: bool = typer.Option(
+        True, "--store/--no-store", help="Write the velocity into each gait file."
+    ),
+    robot: str | None = common.ROBOT_OPTION,
+    seed: int | None = common.SEED_OPTION,
+    realtime: bool | None = common.REALTIME_OPTION,
+) -> None:
+    """Measure each gait's mean velocity and spread per cycle (body frame)."""
+    for label, value in (("--cycles", cycles), ("--repeats", repeats)):
+        if value < 1:
+            raise GaitError(f"{label}: value {value} must be a whole number >= 1")
+    if step_delay is not None and not step_delay > 0:
+        raise GaitError(f"--step-delay: value {step_delay:g} must be greater than 0 seconds")
+    if plot is not None and str(plot.parent) and not plot.parent.is_dir():
+        raise GaitError(f"--plot: folder {plot.parent} does not exist")
+    config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
+    gaits: list[tuple[Path, Gait]] = [(p, load_gait(p, config)) for p in gait_files]
+    rows: list[tuple[str, Velocity, float]] = []
+    with common.open_rig(ctx, config) as rig:
+        recover = _recover(rig)
+        for path, gait in gaits:
+            delay = step_delay if step_delay is not None else (gait.step_delay or config.step_delay)
+            common.err_console.print(
+                f"measuring {gait.name}: {repeats} x {cycles} cycles at {delay:g} s/step"
+            )
+            velocity, _ = measure_gait(
+                rig,
+                gait,
+                cycles=cycles,
+                repeats=repeats,
+                step_delay=delay,
+                settle_time=config.search.settle_time,
+                recover=recover,
+            )
+            if store:
+                store_velocity(path, gait, velocity)
+            rows.append((gait.name, velocity, len(gait.steps) * delay))
+    common.console.print(
+        _table(
+            rows,
+            config.body_length,
+            f"velocity per cycle, {repeats} x {cycles} cycles each, on {rig.kind} "
+            "(mean ± standard deviation)",
+        )
+    )
+    if store:
+        common.console.print(f"stored in {', '.join(str(p) for p, _ in gaits)}")
+    if plot is not None:
+        plot_velocities([(name, v) for name, v, _ in rows], config.body_length, plot)
+        common.console.print(f"plot: {plot}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command()(measure)

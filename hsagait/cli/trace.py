@@ -1,0 +1,232 @@
+"""`hsagait trace letter N` and `hsagait trace path FILE`: closed-loop (or open-loop) tracing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from hsagait.cli import common
+from hsagait.config import RobotConfig
+from hsagait.errors import RigError, TraceError
+from hsagait.rig import Rig
+from hsagait.trace import TraceResult, TraceStopped, load_library
+from hsagait.trace.library import GAIT_NAMES
+from hsagait.trace.openloop import OPEN_LOOP_GAITS, trace_open_loop
+from hsagait.trace.paths import (
+    DEFAULT_LETTER_HEIGHT,
+    Polyline,
+    check_in_workspace,
+    check_placement,
+    letter,
+    load_path,
+    path_length,
+    place,
+)
+from hsagait.trace.plots import plot_trace
+from hsagait.trace.scheduler import trace_closed_loop
+
+trace_app = typer.Typer(
+    help="Trace a letter or a polyline with the six-gait library (closed loop by default).",
+    no_args_is_help=True,
+)
+
+OPEN_LOOP_OPTION = typer.Option(
+    False, "--open-loop", help="Play a sequence planned from stored velocities, no feedback."
+)
+GAITS_OPTION = typer.Option(Path("gaits"), "--gaits", help="Folder of the six library gaits.")
+LOG_OPTION = typer.Option(None, "--log", help="Pose log CSV (default: trace-<name>.csv).")
+PLOT_OPTION = typer.Option(None, "--plot", help="Target vs actual PNG (default: trace-<name>.png).")
+TOLERANCE_OPTION = typer.Option(
+    None,
+    "--tolerance",
+    help="Drift tolerance: X Y THETA in m, m, rad (default: config trace.tolerance).",
+)
+CHECK_OPTION = typer.Option(
+    None, "--check-every", help="Gait cycles between drift checks (default: config, 4)."
+)
+AGE_OPTION = typer.Option(
+    None, "--age", help="Simulator only: wear the robot by this many hours of walking first."
+)
+
+
+def _place_option(default: str) -> typer.models.OptionInfo:
+    return typer.Option(
+        default,
+        "--place",
+        help="center: centred in the cage; robot: first point at the robot; "
+        "table: coordinates as given.",
+    )
+
+
+def _check_options(tolerance: tuple[float, float, float] | None, check_every: int | None) -> None:
+    if tolerance is not None:
+        for name, value in zip(("x", "y", "theta"), tolerance, strict=True):
+            if not value > 0:
+                raise TraceError(f"--tolerance: {name} value {value:g} must be greater than 0")
+    if check_every is not None and check_every < 1:
+        raise TraceError(f"--check-every: value {check_every} must be a whole number >= 1")
+
+
+def _age(rig: Rig, hours: float | None) -> None:
+    if hours is None:
+        return
+    age = getattr(rig.robot, "age", None)
+    if rig.kind != "sim" or not callable(age):
+        raise RigError("--age: only the simulated robot can be aged; drop --age on hardware")
+    age(hours)
+
+
+def _run(
+    ctx: typer.Context,
+    *,
+    label: str,
+    shape: Polyline,
+    placement: str,
+    open_loop: bool,
+    gaits: Path,
+    log: Path | None,
+    plot: Path | None,
+    tolerance: tuple[float, float, float] | None,
+    check_every: int | None,
+    age: float | None,
+    robot: str | None,
+    seed: int | None,
+    realtime: bool | None,
+) -> None:
+    _check_options(tolerance, check_every)
+    check_placement(placement)
+    config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
+    library = load_library(gaits, config, OPEN_LOOP_GAITS if open_loop else GAIT_NAMES)
+    stem = f"trace-{label}{'-open' if open_loop else ''}"
+    log_path = log if log is not None else Path(f"{stem}.csv")
+    plot_path = plot if plot is not None else Path(f"{stem}.png")
+    for what, target in (("--log", log_path), ("--plot", plot_path)):
+        if str(target.parent) and not target.parent.is_dir():
+            raise TraceError(f"{what}: folder {target.parent} does not exist")
+    if placement != "robot":
+        path = place(shape, placement, config.workspace)
+        check_in_workspace(path, config.workspace, label)
+    say = common.err_console.print if common.state(ctx).verbose else None
+    with common.open_rig(ctx, config) as rig:
+        _age(rig, age)
+        if placement == "robot":
+            here = rig.poses.pose()
+            path = place(shape, "robot", config.workspace, (here.x, here.y))
+            check_in_workspace(path, config.workspace, label)
+        mode = "open loop" if open_loop else "closed loop"
+        common.err_console.print(
+            f"tracing {label}: {len(path)} points, {path_length(path):.3f} m, {mode} on {rig.kind}"
+        )
+        try:
+            if open_loop:
+                result = trace_open_loop(rig, path, library, log_path=log_path, observer=say)
+            else:
+                result = trace_closed_loop(
+                    rig,
+                    path,
+                    library,
+                    tolerance=tolerance,
+                    check_every=check_every,
+                    log_path=log_path,
+                    observer=say,
+                )
+        except TraceStopped as stop:
+            _report(stop.result, label, plot_path, config)
+            raise
+    _report(result, label, plot_path, config)
+
+
+def _report(result: TraceResult, label: str, plot_path: Path, config: RobotConfig) -> None:
+    if result.log.rows:
+        s = result.summary
+        title = (
+            f"{label}, {s.mode}: RMS {1000 * s.rms_cross_track:.1f} mm, "
+            f"max {1000 * s.max_cross_track:.1f} mm, {s.corrections} corrections"
+        )
+        plot_trace([(s.mode, result.log)], plot_path, config.workspace, title)
+    for line in result.summary.lines():
+        common.console.print(line)
+    if result.log_path is not None:
+        common.console.print(f"pose log: {result.log_path}")
+    if result.log.rows:
+        common.console.print(f"plot: {plot_path}")
+
+
+@trace_app.command("letter")
+def letter_cmd(
+    ctx: typer.Context,
+    name: str = typer.Argument(..., help="Letter to trace, e.g. N."),
+    size: float = typer.Option(
+        DEFAULT_LETTER_HEIGHT, "--size", help="Letter height in metres (the N is 0.75 as wide)."
+    ),
+    placement: str = _place_option("center"),
+    open_loop: bool = OPEN_LOOP_OPTION,
+    gaits: Path = GAITS_OPTION,
+    log: Path | None = LOG_OPTION,
+    plot: Path | None = PLOT_OPTION,
+    tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
+    check_every: int | None = CHECK_OPTION,
+    age: float | None = AGE_OPTION,
+    robot: str | None = common.ROBOT_OPTION,
+    seed: int | None = common.SEED_OPTION,
+    realtime: bool | None = common.REALTIME_OPTION,
+) -> None:
+    """Trace a letter (default: centred in the cage)."""
+    shape = letter(name, size)
+    _run(
+        ctx,
+        label=name.strip().upper(),
+        shape=shape,
+        placement=placement,
+        open_loop=open_loop,
+        gaits=gaits,
+        log=log,
+        plot=plot,
+        tolerance=tolerance,
+        check_every=check_every,
+        age=age,
+        robot=robot,
+        seed=seed,
+        realtime=realtime,
+    )
+
+
+@trace_app.command("path")
+def path_cmd(
+    ctx: typer.Context,
+    file: Path = typer.Argument(..., help="Polyline: CSV (x,y per line, m) or YAML (points:)."),
+    placement: str = _place_option("table"),
+    open_loop: bool = OPEN_LOOP_OPTION,
+    gaits: Path = GAITS_OPTION,
+    log: Path | None = LOG_OPTION,
+    plot: Path | None = PLOT_OPTION,
+    tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
+    check_every: int | None = CHECK_OPTION,
+    age: float | None = AGE_OPTION,
+    robot: str | None = common.ROBOT_OPTION,
+    seed: int | None = common.SEED_OPTION,
+    realtime: bool | None = common.REALTIME_OPTION,
+) -> None:
+    """Trace a polyline from a file (default: table-frame coordinates as given)."""
+    shape = load_path(file)
+    _run(
+        ctx,
+        label=file.stem,
+        shape=shape,
+        placement=placement,
+        open_loop=open_loop,
+        gaits=gaits,
+        log=log,
+        plot=plot,
+        tolerance=tolerance,
+        check_every=check_every,
+        age=age,
+        robot=robot,
+        seed=seed,
+        realtime=realtime,
+    )
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(trace_app, name="trace")
