@@ -20,7 +20,7 @@
     </default>
     <default class="foot">
       <!-- Feet touch the floor and the walls only (contype 2 / conaffinity 1). -->
-      <geom type="sphere" size="0.006" mass="0.008" contype="2" conaffinity="1" friction="0.7 0.005 0.0001"
+      <geom type="sphere" size="0.006" mass="0.025" contype="2" conaffinity="1" friction="0.7 0.005 0.0001"
             rgba="0.15 0.15 0.15 1"/>
     </default>
     <default class="hip_pitch">
@@ -30,7 +30,7 @@
       <joint type="hinge" axis="1 0 0" damping="0.02" range="-0.6 0.6"/>
     </default>
     <default class="ext">
-      <joint type="slide" axis="0 0 -1" damping="8" range="-0.02 0.02"/>
+      <joint type="slide" axis="0 0 -1" damping="6" range="-0.02 0.02"/>
     </default>
   </default>
 
@@ -83,17 +83,17 @@
   </worldbody>
 
   <actuator>
-    <position name="A_pitch" joint="A_pitch" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="A_roll" joint="A_roll" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="A_ext" joint="A_ext" kp="600" timeconst="0.05" ctrlrange="-0.02 0.02"/>
-    <position name="B_pitch" joint="B_pitch" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="B_roll" joint="B_roll" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="B_ext" joint="B_ext" kp="600" timeconst="0.05" ctrlrange="-0.02 0.02"/>
-    <position name="C_pitch" joint="C_pitch" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="C_roll" joint="C_roll" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="C_ext" joint="C_ext" kp="600" timeconst="0.05" ctrlrange="-0.02 0.02"/>
-    <position name="D_pitch" joint="D_pitch" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="D_roll" joint="D_roll" kp="0.6" timeconst="0.05" ctrlrange="-0.6 0.6"/>
-    <position name="D_ext" joint="D_ext" kp="600" timeconst="0.05" ctrlrange="-0.02 0.02"/>
+    <position name="A_pitch" joint="A_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="A_roll" joint="A_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="A_ext" joint="A_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
+    <position name="B_pitch" joint="B_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="B_roll" joint="B_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="B_ext" joint="B_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
+    <position name="C_pitch" joint="C_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="C_roll" joint="C_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="C_ext" joint="C_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
+    <position name="D_pitch" joint="D_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="D_roll" joint="D_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
+    <position name="D_ext" joint="D_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
   </actuator>
 </mujoco>

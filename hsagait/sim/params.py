@@ -20,13 +20,13 @@ TRAVEL_PER_HOUR = 20_000.0
 FAST_WEAR_FACTOR = 60.0
 # At g hours of (sensitivity-weighted) wear: strength x (1 + STRENGTH_GAIN * s(g)),
 # stiffness / (1 + STIFFNESS_LOSS * s(g)), with s(g) = g / (1 + g / WEAR_SATURATION).
-STRENGTH_GAIN = 0.15
-STIFFNESS_LOSS = 0.25
+STRENGTH_GAIN = 0.2
+STIFFNESS_LOSS = 0.35
 WEAR_SATURATION = 4.0
 # Nominal leg: foot-pad friction, extension stiffness (N/m), tilt stiffness (N m/rad).
 FOOT_FRICTION = 0.7
-EXTENSION_KP = 600.0
-TILT_KP = 0.6
+EXTENSION_KP = 800.0
+TILT_KP = 1.5
 # Assembly spread at variation 1: tilt-plane rotation (rad) and rest-length offset (m).
 MOUNT_YAW_SPREAD = 0.5
 REST_LENGTH_SPREAD = 0.0075
@@ -61,7 +61,7 @@ class RobotParams:
 
         return cls(
             strength=1.0 + v * spread(N_LEGS, 4),
-            wear_sensitivity=np.exp(2.0 * v * rng.standard_normal((N_LEGS, 4))),
+            wear_sensitivity=np.exp(3.0 * v * rng.standard_normal((N_LEGS, 4))),
             leg_stiffness=1.0 + v * spread(N_LEGS),
             foot_friction=FOOT_FRICTION * (1.0 + v * spread(N_LEGS)),
             mount_yaw=MOUNT_YAW_SPREAD * v * spread(N_LEGS),

@@ -1,0 +1,82 @@
+"""Cost of simulating one three-step gait cycle at 0.1 s steps (0.3 s of physics) on this machine.
+
+Run: python benchmarks/sim_speed.py [--cycles N]
+Prints a table: wall time per cycle, ratio to real time, for the default simulator and variants,
+plus the bare physics cost (mj_step only) for comparison.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import mujoco
+
+from hsagait.config import load_config
+from hsagait.gait import gait_from_pairs
+from hsagait.player import play_steps
+from hsagait.sim import make_sim_rig
+
+STEP_DELAY = 0.1
+PAIRS = {
+    "A": ("tilt_back", "tilt_left"),
+    "B": ("tilt_front", "tilt_left"),
+    "C": ("extend", "contract"),
+    "D": ("contract", "extend"),
+}
+
+
+def time_gait(config, cycles: int) -> float:
+    """Seconds of wall time per gait cycle played through the rig (player + robot + clock)."""
+    rig = make_sim_rig(config)
+    gait = gait_from_pairs(config, PAIRS)
+    play_steps(rig, gait.steps, 5, STEP_DELAY)  # warm up
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        play_steps(rig, gait.steps, cycles, STEP_DELAY)
+        best = min(best, (time.perf_counter() - t0) / cycles)
+        rig.recenter()
+    rig.close()
+    return best
+
+
+def time_physics(config, cycles: int) -> float:
+    """Seconds per cycle of bare mj_step calls for the same amount of physics time."""
+    rig = make_sim_rig(config)
+    world = rig.extras["world"]
+    nstep = round(3 * STEP_DELAY / world.dt)
+    t0 = time.perf_counter()
+    for _ in range(cycles):
+        mujoco.mj_step(world.model, world.data, nstep)
+    return (time.perf_counter() - t0) / cycles
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cycles", type=int, default=300, help="gait cycles per timing run")
+    args = parser.parse_args()
+    base = load_config(search_cwd=False)
+    world_dt = make_sim_rig(base).extras["world"].dt
+    cycle_time = 3 * STEP_DELAY
+    rows = [
+        ("sim, default (noise 1)", time_gait(base, args.cycles)),
+        ("sim, noise 0", time_gait(base.with_sim(noise=0.0), args.cycles)),
+        ("sim, noise 1 + tether", time_gait(base.with_sim(tether=True), args.cycles)),
+        ("bare mj_step (same physics)", time_physics(base, args.cycles)),
+    ]
+    print(
+        f"machine: {platform.machine()} {platform.processor() or ''}, mujoco {mujoco.__version__}"
+    )
+    print(
+        f"one cycle = 3 steps x {STEP_DELAY:g} s = {cycle_time:g} s of physics, "
+        f"timestep {world_dt * 1000:g} ms ({round(cycle_time / world_dt)} mj_steps)"
+    )
+    print(f"{'variant':32s} {'ms/cycle':>9s} {'x real time':>12s}")
+    for name, cost in rows:
+        print(f"{name:32s} {cost * 1000:9.3f} {cycle_time / cost:12.0f}")
+
+
+if __name__ == "__main__":
+    main()
