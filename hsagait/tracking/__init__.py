@@ -1,0 +1,46 @@
+"""Overhead-camera tracking: frame sources, the AprilTag tracker and camera calibration.
+
+The rig factory builds pose sources from here: :func:`open_camera_tracker` for the real
+camera and :func:`make_tracked_pose_source` for any frame source (the simulated camera).
+Nothing here knows the simulator or the method; see docs/tracking.md.
+"""
+
+from __future__ import annotations
+
+from hsagait.config import RobotConfig
+from hsagait.tracking.frames import (
+    CameraSource,
+    Frame,
+    FrameSource,
+    ImageFolderSource,
+    VideoSource,
+    list_cameras,
+    open_frame_source,
+)
+from hsagait.tracking.tracker import FramePose, FrameResult, TrackedPoseSource, Tracker
+
+__all__ = [
+    "CameraSource",
+    "Frame",
+    "FramePose",
+    "FrameResult",
+    "FrameSource",
+    "ImageFolderSource",
+    "TrackedPoseSource",
+    "Tracker",
+    "VideoSource",
+    "list_cameras",
+    "make_tracked_pose_source",
+    "open_camera_tracker",
+    "open_frame_source",
+]
+
+
+def make_tracked_pose_source(source: FrameSource, config: RobotConfig) -> TrackedPoseSource:
+    """A pose source measuring through the tracker from ``source`` (which it closes)."""
+    return TrackedPoseSource(source, config)
+
+
+def open_camera_tracker(config: RobotConfig) -> TrackedPoseSource:
+    """The real overhead camera (``camera.device``) and the tracker, as a pose source."""
+    return TrackedPoseSource(open_frame_source(config.camera.device, config.camera), config)

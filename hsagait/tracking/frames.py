@@ -1,0 +1,289 @@
+"""Frame sources: one small interface for a camera device, a video file and a folder of images.
+
+Contract: ``read()`` returns the next frame (a grayscale ``uint8`` image and its time ``t`` in
+seconds on the source's time line) or raises :class:`~hsagait.errors.TrackingError` with a
+one-line reason (camera gone, video ended, stale frame); ``close()`` releases the device and
+may be called twice. The simulated overhead camera (:mod:`hsagait.sim.camera`) satisfies the
+same contract; :func:`open_frame_source` builds any of them from a ``--source`` value.
+"""
+
+from __future__ import annotations
+
+import glob
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from hsagait.config import CameraConfig
+from hsagait.errors import TrackingError
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm")
+VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One grayscale image (H x W, uint8) and its capture time (s, the source's time line)."""
+
+    image: np.ndarray
+    t: float
+
+
+class FrameLike(Protocol):
+    """Anything with an ``image`` and a time ``t`` (the sim camera's frames carry more)."""
+
+    @property
+    def image(self) -> np.ndarray: ...
+
+    @property
+    def t(self) -> float: ...
+
+
+@runtime_checkable
+class FrameSource(Protocol):
+    """A source of frames; see the module docstring for the contract."""
+
+    name: str
+
+    def read(self) -> FrameLike: ...
+
+    def close(self) -> None: ...
+
+
+def to_gray(image: np.ndarray) -> np.ndarray:
+    """A contiguous uint8 grayscale copy of a BGR, BGRA or gray image."""
+    import cv2
+
+    if image.ndim == 3 and image.shape[2] == 3:
+        image = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    elif image.ndim == 3 and image.shape[2] == 4:
+        image = cv2.cvtColor(image, cv2.COLOR_BGRA2GRAY)
+    elif image.ndim == 3 and image.shape[2] == 1:
+        image = image[:, :, 0]
+    if image.dtype != np.uint8:
+        image = np.clip(image, 0, 255).astype(np.uint8)
+    return np.ascontiguousarray(image)
+
+
+def list_cameras() -> list[str]:
+    """Video devices that exist on this machine (``/dev/video*``), sorted by index."""
+    found = glob.glob("/dev/video*")
+
+    def index(path: str) -> tuple[int, str]:
+        tail = path.removeprefix("/dev/video")
+        return (int(tail), path) if tail.isdigit() else (10**6, path)
+
+    return sorted(found, key=index)
+
+
+def _cameras_found() -> str:
+    cameras = list_cameras()
+    return ", ".join(cameras) if cameras else "none (no /dev/video* devices)"
+
+
+class CameraSource:
+    """A camera device read by a grab thread that keeps only the newest frame.
+
+    OpenCV buffers several frames, so a plain ``read()`` would hand out an old image; the
+    thread grabs continuously and keeps the newest frame with its (monotonic) timestamp.
+    ``read()`` returns a frame newer than the previous one and refuses frames older than
+    ``camera.max_frame_age``.
+    """
+
+    def __init__(self, camera: CameraConfig, *, device: str | int | None = None) -> None:
+        import cv2
+
+        self.camera = camera
+        self.device: str | int = camera.device if device is None else device
+        spec: str | int = self.device
+        if isinstance(spec, str) and spec.isdigit():
+            spec = int(spec)
+        self.name = f"camera {spec}"
+        what = f"index {spec}" if isinstance(spec, int) else str(spec)
+        self._cap = cv2.VideoCapture(spec)
+        if not self._cap.isOpened():
+            self._cap.release()
+            raise TrackingError(
+                f"no camera at {what}; cameras found: {_cameras_found()} "
+                f"(set camera.device or --source)"
+            )
+        self._cap.set(cv2.CAP_PROP_FRAME_WIDTH, camera.width)
+        self._cap.set(cv2.CAP_PROP_FRAME_HEIGHT, camera.height)
+        self._cap.set(cv2.CAP_PROP_FPS, camera.fps)
+        self._lock = threading.Condition()
+        self._latest: Frame | None = None
+        self._returned_t = -np.inf
+        self._error: str | None = None
+        self._running = True
+        try:
+            self._check_mode(what)
+        except BaseException:
+            self._cap.release()
+            raise
+        self._thread = threading.Thread(target=self._grab_loop, name=self.name, daemon=True)
+        self._thread.start()
+
+    def _check_mode(self, what: str) -> None:
+        import cv2
+
+        ok, image = self._cap.read()
+        if not ok or image is None:
+            raise TrackingError(
+                f"camera at {what} opened but delivers no frames; cameras found: {_cameras_found()}"
+            )
+        height, width = image.shape[:2]
+        fps = float(self._cap.get(cv2.CAP_PROP_FPS) or 0.0)
+        want = self.camera
+        if (width, height) != (want.width, want.height):
+            raise TrackingError(
+                f"camera at {what} ignores the requested size: it delivers {width}x{height}, "
+                f"config asks camera.width x camera.height = {want.width}x{want.height}; "
+                f"choose a size the camera supports"
+            )
+        # Some backends report 0 fps; only a reported, different rate is an error.
+        if fps > 0 and abs(fps - want.fps) > 0.1 * want.fps:
+            raise TrackingError(
+                f"camera at {what} ignores the requested rate: it runs at {fps:g} fps, "
+                f"config asks camera.fps = {want.fps:g}; choose a rate the camera supports"
+            )
+
+    def _grab_loop(self) -> None:
+        while self._running:
+            ok, image = self._cap.read()
+            stamp = time.monotonic()
+            if not self._running:
+                break
+            if not ok or image is None:
+                with self._lock:
+                    self._error = f"{self.name} stopped delivering frames (unplugged?)"
+                    self._lock.notify_all()
+                return
+            frame = Frame(to_gray(image), stamp)
+            with self._lock:
+                self._latest = frame
+                self._lock.notify_all()
+
+    def read(self) -> Frame:
+        """The newest frame, newer than the last one returned and younger than the age limit."""
+        limit = self.camera.max_frame_age
+        # Wait up to a few frame periods (at least the age limit) for a fresh frame.
+        wait = max(limit, 3.0 / self.camera.fps)
+        deadline = time.monotonic() + wait
+        with self._lock:
+            while True:
+                frame = self._latest
+                now = time.monotonic()
+                if frame is not None and frame.t > self._returned_t and now - frame.t <= limit:
+                    self._returned_t = frame.t
+                    return frame
+                if self._error is not None:
+                    raise TrackingError(self._error)
+                if now >= deadline:
+                    break
+                self._lock.wait(timeout=min(deadline - now, 0.05))
+        if frame is None or frame.t <= self._returned_t:
+            age = "no frame yet" if frame is None else f"newest frame is {now - frame.t:.2f} s old"
+            raise TrackingError(
+                f"{self.name}: no new frame within {wait:.2f} s ({age}); "
+                f"check the camera connection"
+            )
+        raise TrackingError(
+            f"{self.name}: stale frame refused: newest frame is {now - frame.t:.2f} s old, "
+            f"limit camera.max_frame_age = {limit:g} s; check the camera connection and CPU load"
+        )
+
+    def close(self) -> None:
+        if not self._running:
+            return
+        self._running = False
+        self._thread.join(timeout=2.0)
+        self._cap.release()
+
+
+class VideoSource:
+    """Frames of a video file; the time is the file's timestamp; a clear error at the end."""
+
+    def __init__(self, path: Path, fps: float) -> None:
+        import cv2
+
+        self.path = Path(path)
+        self.name = f"video {self.path}"
+        if not self.path.is_file():
+            raise TrackingError(f"{self.path}: video file not found")
+        self._cap = cv2.VideoCapture(str(self.path))
+        if not self._cap.isOpened():
+            self._cap.release()
+            raise TrackingError(f"{self.path}: cannot open as a video (unknown format?)")
+        reported = float(self._cap.get(cv2.CAP_PROP_FPS) or 0.0)
+        self.fps = reported if reported > 0 else fps
+        self.count = 0
+
+    def read(self) -> Frame:
+        ok, image = self._cap.read()
+        if not ok or image is None:
+            raise TrackingError(f"video {self.path} ended after {self.count} frames")
+        t = self.count / self.fps
+        self.count += 1
+        return Frame(to_gray(image), t)
+
+    def close(self) -> None:
+        self._cap.release()
+
+
+class ImageFolderSource:
+    """The images of a folder in name order, spaced at ``fps``; a clear error after the last."""
+
+    def __init__(self, folder: Path, fps: float) -> None:
+        self.folder = Path(folder)
+        self.name = f"images in {self.folder}"
+        if not self.folder.is_dir():
+            raise TrackingError(f"{self.folder}: image folder not found")
+        self.files = sorted(p for p in self.folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+        if not self.files:
+            raise TrackingError(
+                f"{self.folder}: no images ({', '.join(IMAGE_SUFFIXES)}) in this folder"
+            )
+        self.fps = fps
+        self.count = 0
+
+    def read(self) -> Frame:
+        import cv2
+
+        if self.count >= len(self.files):
+            raise TrackingError(f"image folder {self.folder}: all {len(self.files)} images read")
+        path = self.files[self.count]
+        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if image is None:
+            raise TrackingError(f"{path}: cannot read as an image")
+        t = self.count / self.fps
+        self.count += 1
+        return Frame(to_gray(image), t)
+
+    def close(self) -> None:
+        self.count = len(self.files)
+
+
+def open_frame_source(spec: str | int, camera: CameraConfig) -> Any:
+    """A camera (index or /dev path), video file or image folder from a ``--source`` value.
+
+    The simulated camera needs a rig and is built by the rig factory, not here.
+    """
+    if isinstance(spec, int) or (isinstance(spec, str) and spec.isdigit()):
+        return CameraSource(camera, device=int(spec))
+    path = Path(spec)
+    if str(spec).startswith("/dev/"):
+        return CameraSource(camera, device=str(spec))
+    if path.is_dir():
+        return ImageFolderSource(path, camera.fps)
+    if path.is_file():
+        if path.suffix.lower() in IMAGE_SUFFIXES:
+            raise TrackingError(f"{path}: a single image; pass the folder that holds the images")
+        return VideoSource(path, camera.fps)
+    raise TrackingError(
+        f"source '{spec}': no such file or folder; expected a camera index, /dev/videoN, "
+        f"a video file or an image folder (cameras found: {_cameras_found()})"
+    )
