@@ -190,11 +190,8 @@ def read_log(path: Path) -> SearchLog:
         try:
             record = json.loads(raw.decode("utf-8"))
         except (UnicodeDecodeError, json.JSONDecodeError):
-            if number == len(complete) and not tail.strip():
-                # The last complete-looking line is garbage: a torn write, ignore it.
-                truncated = True
-                good_bytes -= len(raw) + 1
-                continue
+            # Each record is written as one line with its newline, so a torn write leaves
+            # only an unterminated tail (ignored above); a bad terminated line is corruption.
             if number == 1:
                 raise SearchError(
                     f"{path}: not an hsagait search log (line 1 is not JSON)"

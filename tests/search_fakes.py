@@ -30,6 +30,7 @@ class TransitionRobot:
         noise: float = 0.0,
         wear: float = 0.0,
         start: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        center: tuple[float, float] = (0.0, 0.0),
     ) -> None:
         rng = np.random.default_rng(seed)
         self.gain = np.array([0.0008, 0.0008, 0.004])[:, None, None] * rng.normal(size=(3, 16, 16))
@@ -38,6 +39,7 @@ class TransitionRobot:
         self.wear = wear
         self.clock = clock
         self.x, self.y, self.theta = start
+        self.center = center
         self.prev = np.zeros(16)
         self.steps = 0
         self.closed = False
@@ -76,7 +78,7 @@ class TransitionRobot:
 
     # Simulator-style workspace recovery
     def recenter(self) -> None:
-        self.x, self.y = 0.0, 0.0
+        self.x, self.y = self.center
 
 
 class Interrupting:
@@ -111,12 +113,16 @@ def transition_rig(
     config: RobotConfig | None = None,
     recenter: bool = True,
     interrupt_at: int | None = None,
-    start: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    start: tuple[float, float, float] | None = None,
 ) -> Rig:
-    """A fresh fake rig; the same arguments always give the same robot."""
+    """A fresh fake rig at the cage centre (or ``start``); the same arguments give the same
+    robot."""
     config = config or load_config(search_cwd=False)
     clock = RecordingClock(start=0.0)
-    robot = TransitionRobot(seed, clock, noise=noise, wear=wear, start=start)
+    cx, cy = config.workspace.center
+    robot = TransitionRobot(
+        seed, clock, noise=noise, wear=wear, start=start or (cx, cy, 0.0), center=(cx, cy)
+    )
     front = Interrupting(robot, interrupt_at) if interrupt_at is not None else robot
     return Rig(
         robot=front,

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 from pathlib import Path
 
 import pytest
 
+from hsagait.config import load_config
 from hsagait.errors import RigError, SearchError
 from hsagait.gait import gait_files, load_gait, neutral_pairs
 from hsagait.reward import preset
@@ -21,7 +23,7 @@ from hsagait.searchrun import (
     run_search,
 )
 from tests.fakes import kinematic_rig
-from tests.search_fakes import transition_rig
+from tests.search_fakes import Interrupting, transition_rig
 
 
 def make_plan(tmp: Path, config, *, name: str = "forward", rounds: int = 1, **kw) -> SearchPlan:  # type: ignore[no-untyped-def]
@@ -233,7 +235,11 @@ def test_an_error_sends_the_robot_to_neutral_and_keeps_the_log(tmp_path, config)
 
 
 def _stepper(rig_start: Pose, config):  # type: ignore[no-untyped-def]
-    """+1 cm along table x for every non-neutral step applied."""
+    """+1 cm along table x for every non-neutral step applied, in a cage centred on the
+    origin tag (so the poses below read as offsets from the centre)."""
+    config = dataclasses.replace(
+        config, workspace=dataclasses.replace(config.workspace, center=(0.0, 0.0))
+    )
     return kinematic_rig(
         lambda s: (0.01, 0.0, 0.0) if any(v != 0.5 for v in s) else (0.0, 0.0, 0.0),
         start=rig_start,
@@ -295,3 +301,36 @@ def test_workspace_without_any_recovery_stops_with_a_reason(config) -> None:  # 
     ev = RigEvaluator(rig, preset("forward"), cycles=1, step_delay=0.1)
     with pytest.raises(SearchError, match="robot near the cage wall"):
         ev(WALKER)
+
+
+@pytest.fixture(scope="module")
+def sim_reference(tmp_path_factory):  # type: ignore[no-untyped-def]
+    from hsagait.sim import make_sim_rig
+
+    config = load_config(search_cwd=False).with_sim(seed=4)
+    tmp = tmp_path_factory.mktemp("simref")
+    return config, run_search(make_sim_rig(config), make_plan(tmp, config, name="right"))
+
+
+@pytest.mark.parametrize("interrupt_at", [2, 430])
+def test_on_the_simulator_resume_equals_uninterrupted(
+    tmp_path, sim_reference, interrupt_at
+) -> None:  # type: ignore[no-untyped-def]
+    """A fresh simulator with the same seed, fast-forwarded through the logged evaluations
+    (unlogged, unscored), is in exactly the state the interrupted one had."""
+    from hsagait.sim import make_sim_rig
+
+    config, reference = sim_reference
+    plan = make_plan(tmp_path, config, name="right")
+    rig = make_sim_rig(config)
+    rig.robot = Interrupting(rig.robot, interrupt_at)  # type: ignore[arg-type]
+    with pytest.raises(KeyboardInterrupt):
+        run_search(rig, plan)
+    log = read_log(plan.log)
+    outcome = run_search(make_sim_rig(config), plan, resume=log, replay=True)
+    assert outcome.replay_mismatches == 0 and outcome.replayed == len(log.evaluations)
+    assert outcome.result.pairs == reference.result.pairs
+    assert outcome.result.reward == reference.result.reward
+    assert [e["reward"] for e in evaluations(plan.log)] == [
+        e["reward"] for e in evaluations(reference.log)
+    ]

@@ -132,14 +132,16 @@ def _whole(name: str, value: int | None, low: int = 1) -> None:
 
 def _summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> None:
     console = common.console
-    table = Table(title=f"{plan.reward.name}: chosen primitive pair per leg")
+    console.print(f"[bold]{plan.reward.name}: chosen primitive pair per leg")
+    table = Table()
     table.add_column("leg")
     table.add_column("step 1")
     table.add_column("step 2")
     for leg, (a, b) in outcome.result.pairs.items():
         table.add_row(leg, a, b)
     console.print(table)
-    rounds = Table(title="reward per round (before = the start gait's own evaluation)")
+    console.print("[bold]reward per round[/] (before = the start gait's own evaluation)")
+    rounds = Table()
     for col in ("round", "before", "after"):
         rounds.add_column(col, justify="right")
     for k, (before, after) in enumerate(outcome.round_rewards, start=1):

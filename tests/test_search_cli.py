@@ -1,0 +1,234 @@
+"""`hsagait search` / `hsagait refine` end to end on the simulator, and every refusal."""
+
+from __future__ import annotations
+
+import json
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from hsagait.cli import common
+from hsagait.cli.app import app
+from hsagait.config import load_config
+from hsagait.gait import gait_files, load_gait, neutral_pairs
+from hsagait.reward import preset
+from hsagait.searchlog import LogHeader, LogWriter, robot_identity
+from tests.search_fakes import Interrupting
+
+runner = CliRunner()
+FAST = ["--cycles", "1", "--measure-cycles", "1", "--measure-repeats", "1"]
+
+
+def run(*args: str):  # type: ignore[no-untyped-def]
+    return runner.invoke(app, list(args))
+
+
+def one_line_error(result, pattern: str) -> None:  # type: ignore[no-untyped-def]
+    assert result.exit_code == 1, result.output
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: ")
+    assert re.search(pattern, lines[0]), lines[0]
+    assert "Traceback" not in result.output
+
+
+@pytest.fixture
+def work(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """An empty working folder with gaits/ (no ./hsagait.yaml: the simulator is used)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "gaits").mkdir()
+    return tmp_path
+
+
+@pytest.fixture(scope="module")
+def searched(tmp_path_factory) -> tuple[Path, dict]:  # type: ignore[no-untyped-def]
+    """One uninterrupted CLI search on the simulator (seed 1, turn-left, 1 cycle)."""
+    tmp = tmp_path_factory.mktemp("searched")
+    out = tmp / "turn-left.yaml"
+    result = run(
+        "search", "--reward", "turn-left", "--seed", "1", *FAST, "--out", str(out),
+        "--log", str(tmp / "ref.jsonl"),
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    return out, {"output": result.stdout, "log": tmp / "ref.jsonl"}
+
+
+def test_search_end_to_end_on_the_simulator(searched) -> None:  # type: ignore[no-untyped-def]
+    out, info = searched
+    config = load_config(search_cwd=False)
+    gait = load_gait(out, config)
+    assert gait.searched and gait.reward == preset("turn-left").to_dict()
+    assert gait.velocity is not None and gait.provenance["evaluations"] == 196
+    assert gait.provenance["seed"] == 1 and gait.provenance["log"] == str(info["log"])
+    text = info["output"]
+    for needle in (
+        "chosen primitive pair per leg",
+        "re-measured velocity",
+        "pure motion",
+        "gait written to",
+        "search log:",
+    ):
+        assert needle in text
+    for leg, (a, b) in gait.legs.items():
+        assert re.search(rf"{leg}\W+{a}\W+{b}\W", text)
+    lines = info["log"].read_text().splitlines()
+    assert sum('"type":"evaluation"' in ln for ln in lines) == 196
+
+
+def test_interrupted_cli_search_prints_the_resume_command_and_resumes_to_the_same_gait(
+    work: Path,
+    searched,
+    monkeypatch: pytest.MonkeyPatch,  # type: ignore[no-untyped-def]
+) -> None:
+    real_open = common.open_rig
+
+    def open_and_interrupt(ctx, config):  # type: ignore[no-untyped-def]
+        rig = real_open(ctx, config)
+        rig.robot = Interrupting(rig.robot, 200)  # a Ctrl-C during evaluation 66 (0-based)
+        return rig
+
+    monkeypatch.setattr(common, "open_rig", open_and_interrupt)
+    result = run("search", "--reward", "turn-left", "--seed", "1", *FAST, "--out", "tl.yaml")
+    assert result.exit_code == 130, result.output
+    assert "Traceback" not in result.output
+    match = re.search(r"resume with: (.+)", result.stderr)
+    assert match, result.stderr
+    command = shlex.split(match.group(1))
+    assert command[:3] == ["hsagait", "search", "--resume"] and "--seed" in command
+    log = Path(command[3])
+    assert log.parent == Path("logs") and log.exists()
+    records = [json.loads(x) for x in log.read_text().splitlines()]
+    assert records[-1]["type"] == "interrupted"
+    assert not Path("tl.yaml").exists()
+
+    monkeypatch.setattr(common, "open_rig", real_open)
+    resumed = run(*command[1:])
+    assert resumed.exit_code == 0, resumed.output
+    assert "66 replayed from the log" in resumed.stdout
+    ref, _ = searched
+    config = load_config(search_cwd=False)
+    assert load_gait(Path("tl.yaml"), config).legs == load_gait(ref, config).legs
+    again = run(*command[1:])
+    one_line_error(again, "already finished")
+
+
+def test_refine_writes_rewards_per_round_and_keeps_the_old_file(work: Path, searched) -> None:  # type: ignore[no-untyped-def]
+    ref, _ = searched
+    target = work / "gaits" / "turn-left.yaml"
+    target.write_text(ref.read_text())
+    result = run("refine", str(target), "--rounds", "2", "--seed", "1", *FAST)
+    assert result.exit_code == 0, result.output
+    assert "reward per round" in result.stdout
+    for k in (1, 2):
+        row = rf"^\W*{k}\W+\d\.\d{{4}}\W+\d\.\d{{4}}\W*$"
+        assert re.search(row, result.stdout, re.MULTILINE), result.stdout
+    assert "previous version kept as" in result.stdout
+    history = list((work / "gaits" / ".history").glob("turn-left.*.yaml"))
+    assert len(history) == 1 and history[0].read_text() == ref.read_text()
+    assert gait_files(work / "gaits") == [target]
+    gait = load_gait(target, load_config(search_cwd=False))
+    assert gait.provenance["command"] == "refine" and gait.provenance["rounds"] == 2
+    assert gait.provenance["evaluations"] == 392
+
+
+def test_reward_all_writes_the_six_gait_library(work: Path) -> None:
+    result = run("search", "--reward", "all", "--seed", "2", *FAST)
+    assert result.exit_code == 0, result.output
+    names = sorted(p.name for p in gait_files(work / "gaits"))
+    assert names == sorted(
+        f"{p}.yaml" for p in ("forward", "backward", "left", "right", "turn-left", "turn-right")
+    )
+    assert len(list((work / "logs").glob("search-*.jsonl"))) == 6
+
+
+# --- refusals: one line, exit 1, no traceback, nothing moved -------------------------------
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [
+        (["--reward", "fowrard"], r"unknown preset 'fowrard' \(did you mean 'forward'\?\)"),
+        (["--coef", "a=1,e"], r"--coef: malformed 'e'; expected name=value with names a, b, c"),
+        (["--coef", "a=1,q=2"], r"unknown coefficient 'q'.*allowed: a, b, c, d, e, f"),
+        ([], r"no reward given"),
+        (["--reward", "all", "--coef", "a=1"], r"takes no --coef"),
+        (["--reward", "forward", "--rounds", "0"], r"--rounds: value 0"),
+        (["--reward", "forward", "--out", "nowhere/forward.yaml"], r"folder nowhere does not"),
+    ],
+)
+def test_search_refusals(work: Path, args: list[str], pattern: str) -> None:
+    result = run("search", *args)
+    one_line_error(result, pattern)
+    assert not (work / "logs").exists()  # refused before the robot moved or a log was opened
+
+
+@pytest.mark.skipif(__import__("os").geteuid() == 0, reason="root can write anywhere")
+def test_unwritable_output_folder(work: Path) -> None:
+    locked = work / "locked"
+    locked.mkdir(mode=0o555)
+    one_line_error(run("search", "--reward", "forward", "--out", "locked/f.yaml"), "not writable")
+
+
+def test_output_path_that_is_a_folder(work: Path) -> None:
+    one_line_error(run("search", "--reward", "forward", "--out", "gaits"), "is a folder")
+
+
+def test_refine_refuses_a_raw_steps_gait(work: Path, repo: Path) -> None:
+    result = run("refine", str(repo / "gaits" / "handcrafted.yaml"))
+    one_line_error(result, r"has 11 raw steps, not primitive pairs; refine works on searched")
+
+
+def _log(path: Path, **header) -> Path:  # type: ignore[no-untyped-def]
+    config = load_config(search_cwd=False)
+    ident = robot_identity(config)
+    fields = dict(
+        reward=preset("forward"), robot=ident["robot"], seed=ident["seed"],
+        config_fingerprint=ident["config_fingerprint"], cycles=1, step_delay=0.1,
+        settle_time=0.0, start=neutral_pairs(config), rounds=1, legs=config.legs,
+        primitives=config.primitive_names, out="gaits/forward.yaml",
+    )  # fmt: skip
+    fields.update(header)
+    with LogWriter.create(path, LogHeader(**fields)):  # type: ignore[arg-type]
+        pass
+    return path
+
+
+@pytest.mark.parametrize(
+    ("make", "args", "pattern"),
+    [
+        (lambda p: p.write_text("not json\n"), [], r"not an hsagait search log"),
+        (lambda p: p.write_text('{"hello": 1}\n'), [], r"not an hsagait search log"),
+        (lambda p: p.write_text(""), [], r"empty search log"),
+        (
+            lambda p: p.write_text(_log(p.with_suffix(".x")).read_text() + "{oops\n{}\n"),
+            [],
+            r"line 2 is not valid JSON: the log is corrupt",
+        ),
+        (lambda p: _log(p), ["--reward", "backward"], r"log is for reward 'forward'"),
+        (lambda p: _log(p), ["--seed", "5"], r"seed 0, this is seed 5; resume with --seed 0"),
+        (lambda p: _log(p), ["--robot", "hsabot"], r"written on robot 'sim', this is 'hsabot'"),
+        (
+            lambda p: _log(p, config_fingerprint="0123456789abcdef"),
+            [],
+            r"another robot config \(fingerprint 0123456789abcdef",
+        ),
+    ],
+)
+def test_resume_refusals(work: Path, make, args: list[str], pattern: str) -> None:  # type: ignore[no-untyped-def]
+    log = work / "s.jsonl"
+    make(log)
+    one_line_error(run("search", "--resume", str(log), *args), pattern)
+
+
+def test_resume_refuses_a_missing_log(work: Path) -> None:
+    one_line_error(run("search", "--resume", "nope.jsonl"), r"nope.jsonl: search log not found")
+
+
+def test_resume_with_another_config_is_refused(work: Path) -> None:
+    log = _log(work / "s.jsonl")
+    (work / "other.yaml").write_text("travel_limit: 0.7\n")
+    result = run("--config", "other.yaml", "search", "--resume", str(log))
+    one_line_error(result, r"another robot config")
