@@ -119,6 +119,11 @@ class ServoBus:
         else:
             self.neutral()
 
+    @property
+    def parked(self) -> bool:
+        """True when the outputs are off or at neutral (nothing to undo on close)."""
+        return self._safe
+
     def status(self, *, clear: bool = False) -> p.DeviceStatus:
         self._check_open()
         return self.link.status(clear=clear)

@@ -1,0 +1,212 @@
+"""`hsagait ports` and `hsagait doctor`: what is plugged in, and what is wrong with the setup."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import typer
+from rich.table import Table
+
+from hsagait.cli import common
+from hsagait.config import RobotConfig
+from hsagait.errors import HsagaitError
+
+if TYPE_CHECKING:
+    from hsagait.hardware.robot import ServoBus
+
+
+def ports() -> None:
+    """List serial ports; Teensys (USB vendor id 16C0) are marked."""
+    from hsagait.hardware.ports import list_ports
+
+    found = list_ports()
+    if not found:
+        common.console.print("no serial ports found (is the Teensy plugged in?)")
+        return
+    table = Table(title="serial ports")
+    for col in ("device", "description", "USB id", "serial number", "Teensy"):
+        table.add_column(col)
+    for p in found:
+        table.add_row(
+            p.device,
+            p.description,
+            p.usb_id,
+            p.serial_number or "-",
+            "yes" if p.is_teensy else "",
+        )
+    common.console.print(table)
+
+
+@dataclass
+class Check:
+    name: str
+    ok: bool
+    detail: str
+
+
+def check_servo_link(config: RobotConfig, port: str | None) -> list[Check]:
+    """Port, firmware and servo-link checks; never moves a servo."""
+    from hsagait.hardware import protocol as p
+    from hsagait.hardware.link import ServoLink
+    from hsagait.hardware.robot import FIRMWARE_HINT, ServoBus
+
+    s = config.serial
+    spec = port or s.port
+    try:
+        link = ServoLink.open(spec, baudrate=s.baudrate, timeout=s.timeout, retries=s.retries)
+    except HsagaitError as exc:
+        return [
+            Check("port", False, str(exc)),
+            Check("firmware", False, "not checked: no port"),
+            Check("servo link", False, "not checked: no port"),
+        ]
+    checks = [Check("port", True, f"{link.name} opens")]
+    bus = ServoBus(link, config)
+    try:
+        try:
+            identity = link.identify()
+        except HsagaitError as exc:
+            checks.append(
+                Check(
+                    "firmware",
+                    False,
+                    f"no valid answer on {link.name} ({exc}); is the hsagait firmware running? "
+                    f"{FIRMWARE_HINT}",
+                )
+            )
+            checks.append(Check("servo link", False, "not checked: no firmware"))
+            return checks
+        if identity.protocol != p.PROTOCOL_VERSION:
+            checks.append(
+                Check(
+                    "firmware",
+                    False,
+                    f"{identity.name} {identity.firmware} speaks protocol {identity.protocol}, "
+                    f"this hsagait speaks {p.PROTOCOL_VERSION}: {FIRMWARE_HINT}",
+                )
+            )
+            checks.append(Check("servo link", False, "not checked: protocol mismatch"))
+            return checks
+        checks.append(
+            Check(
+                "firmware",
+                True,
+                f"{identity.name} {identity.firmware}, protocol {identity.protocol}",
+            )
+        )
+        checks.extend(_link_checks(bus))
+    finally:
+        bus.close()
+    return checks
+
+
+def _link_checks(bus: ServoBus) -> list[Check]:
+    from hsagait.hardware import protocol as p
+
+    try:
+        bus.handshake()
+        st = bus.status(clear=True)
+    except HsagaitError as exc:
+        if "I2C" in str(exc):
+            return [Check("servo link", False, _pca_fix(str(exc)))]
+        return [Check("servo link", False, str(exc))]
+    out = []
+    if st.has(p.Flag.I2C_ERROR) or st.i2c_errors:
+        out.append(Check("servo link", False, _pca_fix(f"{st.i2c_errors} I2C error(s)")))
+    else:
+        out.append(Check("servo link", True, "PCA9685 answers; oscillator, watchdog, limits set"))
+    line = st.crc_errors + st.frame_errors
+    if line:
+        out.append(
+            Check(
+                "line quality",
+                False,
+                f"{line} corrupted frame(s) since the Teensy started: use a short, data-capable "
+                f"USB cable and avoid unpowered hubs",
+            )
+        )
+    return out
+
+
+def _pca_fix(what: str) -> str:
+    return (
+        f"the PCA9685 does not answer on I2C ({what}): check SDA (Teensy pin 18), SCL (pin 19), "
+        f"GND, VCC 3.3 V, servo power on V+, and the board address 0x40"
+    )
+
+
+def check_camera(config: RobotConfig) -> list[Check]:
+    """Camera opens and shows both tags."""
+    try:
+        from hsagait.tracking import Tracker, open_frame_source
+    except ImportError as exc:
+        return [Check("camera", False, f"tracking is not available ({exc})")]
+    t = config.tags
+    try:
+        source = open_frame_source(config.camera.device, config.camera)
+    except HsagaitError as exc:
+        return [Check("camera", False, str(exc))]
+    seen: set[str] = set()
+    problem = ""
+    try:
+        tracker = Tracker(config)
+        for _ in range(max(3, t.frames_per_measurement)):
+            result = tracker.process(source.read())
+            seen |= {role for role in ("origin", "robot") if role not in result.missing}
+            if result.pose is None and not result.missing and result.problem:
+                problem = result.problem
+            if len(seen) == 2 and not problem:
+                break
+    except HsagaitError as exc:
+        return [Check("camera", False, str(exc))]
+    finally:
+        source.close()
+    out = [Check("camera", True, f"{config.camera.device} gives frames")]
+    ids = {"origin": t.origin_id, "robot": t.robot_id}
+    fixes = {
+        "origin": "put the origin tag flat on the table inside the camera view, uncovered",
+        "robot": "put the robot inside the camera view with its tag uncovered and facing up",
+    }
+    for role in ("origin", "robot"):
+        if role in seen:
+            out.append(Check(f"{role} tag", True, f"id {ids[role]} ({t.family}) seen"))
+        else:
+            out.append(
+                Check(
+                    f"{role} tag",
+                    False,
+                    f"id {ids[role]} ({t.family}) not seen: {fixes[role]}; check focus, "
+                    f"lighting and tags.{role}_id",
+                )
+            )
+    if problem:
+        out.append(Check("robot pose", False, problem))
+    return out
+
+
+def doctor(
+    ctx: typer.Context,
+    port: str | None = typer.Option(
+        None, "--port", "-p", help="Serial port, 'auto' or pyserial URL (default: serial.port)."
+    ),
+    camera: bool = typer.Option(True, "--camera/--no-camera", help="Check the camera and tags."),
+) -> None:
+    """Check port, firmware, servo link, camera and both tags; one line per problem with its fix."""
+    config = common.resolve_config(ctx)
+    checks = check_servo_link(config, port)
+    if camera:
+        checks += check_camera(config)
+    for c in checks:
+        mark = "ok  " if c.ok else "skip" if c.detail.startswith("not checked") else "FAIL"
+        common.console.print(f"{mark} {c.name}: {c.detail}", markup=False, soft_wrap=True)
+    problems = [c for c in checks if not c.ok and not c.detail.startswith("not checked")]
+    if problems:
+        common.console.print(f"{len(problems)} problem(s) found")
+        raise typer.Exit(1)
+    common.console.print("all checks passed")
+
+
+def register(app: typer.Typer) -> None:
+    app.command()(ports)
+    app.command()(doctor)
