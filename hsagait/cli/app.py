@@ -72,6 +72,11 @@ def _register() -> None:
     trace.register(app)
     measure.register(app)
 
+    from hsagait.cli import devices, servo
+
+    servo.register(app)
+    devices.register(app)
+
 
 _register()
 
