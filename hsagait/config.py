@@ -60,6 +60,7 @@ class CameraConfig:
     cy: float
     distortion: tuple[float, ...]
     mount_height: float
+    tilt: tuple[float, float]  # rad, camera turned from straight down, about its x then y
 
 
 @dataclass(frozen=True)
@@ -275,6 +276,10 @@ class _Reader:
         return tuple(self.number(v, f"{where}[{i}]") for i, v in enumerate(value))
 
 
+def _pair(values: tuple[float, ...]) -> tuple[float, float]:
+    return (values[0], values[1])
+
+
 def _show(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
@@ -464,6 +469,7 @@ def parse_config(data: Any, source: str) -> RobotConfig:
             "cy",
             "distortion",
             "mount_height",
+            "tilt",
         ),
     )
     device = c["device"]
@@ -481,6 +487,7 @@ def parse_config(data: Any, source: str) -> RobotConfig:
         cy=r.number(c["cy"], "camera.cy"),
         distortion=r.numbers(c["distortion"], "camera.distortion"),
         mount_height=r.number(c["mount_height"], "camera.mount_height", positive=True),
+        tilt=_pair(r.numbers(c["tilt"], "camera.tilt", 2, low=-0.35, high=0.35)),
     )
     if len(camera.distortion) not in (4, 5, 8, 12, 14):
         raise r.fail(

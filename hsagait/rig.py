@@ -129,7 +129,16 @@ def make_rig(config: RobotConfig) -> Rig:
     if config.robot == "sim":
         from hsagait.sim import make_sim_rig
 
-        return make_sim_rig(config)
+        rig = make_sim_rig(config)
+        if config.sim.pose == "tracker" and rig.truth is not None:
+            # The simulator measures like the lab: rendered camera frames through the tracker.
+            from hsagait.sim.camera import SimCamera
+            from hsagait.tracking import make_tracked_pose_source
+
+            camera = SimCamera(config, rig.truth, rig.clock)
+            rig.poses = make_tracked_pose_source(camera, config)
+            rig.extras["camera"] = camera
+        return rig
     if config.robot == "hsabot":
         from hsagait.hardware import make_hardware_rig
 

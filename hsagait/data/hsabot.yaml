@@ -56,7 +56,10 @@ camera:
   cx: 640.0
   cy: 360.0
   distortion: [-0.05, 0.01, 0.0, 0.0, 0.0]
-  mount_height: 1.0   # m, camera above the table (simulated camera only)
+  mount_height: 1.2   # m, camera above the table (simulated camera only)
+  # rad: how far the camera is turned from looking straight down, about its own x then y
+  # axis. `hsagait calibrate tags` measures it; the tracker takes the table's tilt from here.
+  tilt: [0.0, 0.0]
 
 tags:
   family: tag36h11
@@ -73,7 +76,9 @@ tags:
 
 # The cage, in the table (origin-tag) frame.
 workspace:
-  center: [0.0, 0.0]  # m, cage centre
+  # m, cage centre. The origin tag lies on the table just outside the cage's -x wall, so
+  # the robot never covers it; the (simulated) camera hangs over the cage centre.
+  center: [0.45, 0.0]
   size: 0.75          # m, side of the square cage
   margin: 0.1         # m; a search pauses when the robot comes this close to a wall
 
