@@ -10,7 +10,7 @@
 // every change of the outputs the fake chip drives ("out ..."), flushed line by line.
 // --fuzz feeds stdin through the core on a synthetic clock (1 ms per byte), checks after
 // every byte that no output leaves its configured limits, prints a summary line and exits
-// 0 (no violation) or 3.
+// 0 (no violation) or 3. --osc is the fake chip's real oscillator (default 25 MHz).
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
@@ -61,6 +61,7 @@ class HostBoard : public Board {
     if (log != nullptr) fprintf(log, "oe %d\n", enabled ? 1 : 0);
   }
   void send(const uint8_t* data, size_t len) override {
+    log_outputs(now_ms);  // the log is complete before the host can see the reply
     sent += len;
     ++replies;
     if (out_fd < 0) return;
@@ -102,6 +103,7 @@ class HostBoard : public Board {
   }
 
   FakePca9685 pca;
+  uint32_t now_ms = 0;
   FILE* log = nullptr;
   int out_fd = -1;
   bool oe = false;
@@ -186,26 +188,29 @@ int open_pty(std::string* slave_path, int* slave_fd) {
 int serve(const Options& opt, HostBoard& board, ServoLink& link) {
   int in_fd = 0;
   int slave_fd = -1;
+  std::string path;
   if (opt.mode == Options::kPty) {
-    std::string path;
     in_fd = open_pty(&path, &slave_fd);
     if (in_fd < 0) {
       fprintf(stderr, "hsagait-virtual-servo: cannot create a pty: %s\n", strerror(errno));
       return 1;
     }
     board.out_fd = in_fd;
-    printf("%s\n", path.c_str());
-    fflush(stdout);
   } else {
     board.out_fd = 1;
   }
   link.begin(monotonic_ms());
   board.log_outputs(monotonic_ms());
+  if (opt.mode == Options::kPty) {  // announce the port only once the chip is initialised
+    printf("%s\n", path.c_str());
+    fflush(stdout);
+  }
   uint8_t buf[512];
   while (!g_stop) {
     pollfd pfd = {in_fd, POLLIN, 0};
     const int r = ::poll(&pfd, 1, 2);
     const uint32_t now = monotonic_ms();
+    board.now_ms = now;
     if (r > 0 && (pfd.revents & (POLLIN | POLLHUP | POLLERR))) {
       const ssize_t n = read(in_fd, buf, sizeof buf);
       if (n > 0) {
@@ -220,8 +225,9 @@ int serve(const Options& opt, HostBoard& board, ServoLink& link) {
         usleep(2000);  // pty without a reader: wait for the next client
       }
     }
-    link.poll(monotonic_ms());
-    board.log_outputs(monotonic_ms());
+    board.now_ms = monotonic_ms();
+    link.poll(board.now_ms);
+    board.log_outputs(board.now_ms);
   }
   if (slave_fd >= 0) close(slave_fd);
   return 0;
@@ -321,9 +327,9 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  LinkOptions link_options = opt.link;
-  link_options.oscillator_hz = opt.chip_osc_hz;
-  ServoLink link(board, link_options);
+  // The core boots believing the nominal 25 MHz, as the Teensy does; --osc is what the fake
+  // chip really runs at, so a host that sends the measured value gets exact pulses.
+  ServoLink link(board, opt.link);
   const int rc = opt.mode == Options::kFuzz ? fuzz(opt, board, link) : serve(opt, board, link);
   if (board.log != nullptr) fclose(board.log);
   return rc;

@@ -15,6 +15,7 @@ import shutil
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -175,12 +176,14 @@ class VirtualDevice:
         outs = self.outputs()
         return outs[-1].pulses if outs else (None,) * 16
 
-    def wait_for_outputs(self, predicate: object, timeout: float = 2.0) -> Outputs:
-        """Poll the log until an output line satisfies ``predicate``; raise on timeout."""
+    def wait_for_outputs(
+        self, predicate: Callable[[Outputs], bool], *, since: int = 0, timeout: float = 2.0
+    ) -> Outputs:
+        """Poll the log for an output line (after the first ``since``) satisfying ``predicate``."""
         deadline = time.monotonic() + timeout
         while True:
-            for o in reversed(self.outputs()):
-                if predicate(o):  # type: ignore[operator]
+            for o in self.outputs()[since:]:
+                if predicate(o):
                     return o
             if time.monotonic() > deadline:
                 raise HardwareError("virtual device: expected outputs did not appear in time")
