@@ -63,8 +63,8 @@ def test_gaits_lists_the_library(repo, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     result = run("gaits", str(repo / "gaits"))
     assert result.exit_code == 0, result.output
-    assert "handcrafted.yaml" in result.stdout
-    assert "11 raw steps" in result.stdout
+    assert "handcrafted" in result.stdout
+    assert "raw 11" in result.stdout
     (tmp_path / "empty").mkdir()
     assert "no gait files" in run("gaits", "empty").stdout
 

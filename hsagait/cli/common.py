@@ -67,7 +67,8 @@ def open_rig(ctx: typer.Context, config: RobotConfig) -> Rig:
     ):
         err_console.print(
             f"note: no robot configured (no --config, no ./hsagait.yaml): using the simulated "
-            f"HSABot (seed {config.sim.seed})"
+            f"HSABot (seed {config.sim.seed})",
+            soft_wrap=True,
         )
     return make_rig(config)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import typer
@@ -15,32 +16,32 @@ from hsagait.rig import NEUTRAL
 
 
 def velocity_table(
-    title: str, rows: list[tuple[str, tuple[float, float, float], float, str]], body_length: float
+    title: str,
+    rows: list[tuple[str, tuple[float, float, float] | None, float, str]],
+    body_length: float,
+    note: str | None = None,
 ) -> Table:
-    """Rows of (name, per-cycle (x m, y m, theta rad), cycle time s, note)."""
+    """Rows of (name, per-cycle (x m, y m, theta rad) or None, cycle time s, note)."""
     table = Table(title=title)
-    for col in (
-        "gait",
-        "x BL/cycle",
-        "y BL/cycle",
-        "θ rad/cycle",
-        "x mm/s",
-        "y mm/s",
-        "θ deg/s",
-        "",
-    ):
-        table.add_column(col, justify="left" if col in ("gait", "") else "right")
-    for name, (x, y, th), cycle_time, note in rows:
-        table.add_row(
-            name,
-            f"{x / body_length:+.4f}",
-            f"{y / body_length:+.4f}",
-            f"{th:+.4f}",
-            f"{1000 * x / cycle_time:+.2f}" if cycle_time else "-",
-            f"{1000 * y / cycle_time:+.2f}" if cycle_time else "-",
-            f"{57.29578 * th / cycle_time:+.2f}" if cycle_time else "-",
-            note,
-        )
+    table.add_column("gait", no_wrap=True)
+    for col in ("x BL/cyc", "y BL/cyc", "θ rad/cyc", "x mm/s", "y mm/s", "θ °/s"):
+        table.add_column(col, justify="right", no_wrap=True)
+    if note:
+        table.add_column(note)
+    for name, velocity, cycle_time, text in rows:
+        if velocity is None:
+            cells = ["-"] * 6
+        else:
+            x, y, th = velocity
+            cells = [
+                f"{x / body_length:+.4f}",
+                f"{y / body_length:+.4f}",
+                f"{th:+.4f}",
+                f"{1000 * x / cycle_time:+.2f}",
+                f"{1000 * y / cycle_time:+.2f}",
+                f"{math.degrees(th) / cycle_time:+.2f}",
+            ]
+        table.add_row(name, *cells, *([text] if note else []))
     return table
 
 
@@ -72,7 +73,7 @@ def play(
     common.console.print(
         velocity_table(
             f"{gait.name}: {cycles} cycles at {delay:g} s/step on {rig.kind}",
-            [(gait.name, m.per_cycle, cycle_time, "measured")],
+            [(gait.name, m.per_cycle, cycle_time, "")],
             config.body_length,
         )
     )
@@ -84,29 +85,19 @@ def gaits(
 ) -> None:
     """List the gait files of a folder with their stored velocities."""
     config = common.resolve_config(ctx)
-    table = None
     rows = []
     for path in gait_files(folder):
         gait = load_gait(path, config)
-        delay = (
-            (gait.velocity.step_delay if gait.velocity else None)
-            or gait.step_delay
-            or config.step_delay
-        )
-        form = "searched" if gait.searched else f"{len(gait.steps)} raw steps"
-        if gait.velocity is None:
-            rows.append((path.name, None, len(gait.steps) * delay, form))
-        else:
-            rows.append((path.name, gait.velocity.mean, len(gait.steps) * delay, form))
-    measured = [(n, v, t, note) for n, v, t, note in rows if v is not None]
-    table = velocity_table(f"gaits in {folder}", measured, config.body_length)
-    for name, v, _, note in rows:
-        if v is None:
-            table.add_row(name, "-", "-", "-", "-", "-", "-", f"{note}, not measured")
+        v = gait.velocity
+        delay = (v.step_delay if v else None) or gait.step_delay or config.step_delay
+        form = "searched" if gait.searched else f"raw {len(gait.steps)}"
+        rows.append((path.stem, v.mean if v else None, len(gait.steps) * delay, form))
     if not rows:
         common.console.print(f"no gait files (*.yaml) in {folder}")
         return
-    common.console.print(table)
+    common.console.print(
+        velocity_table(f"gaits in {folder}", rows, config.body_length, note="form")
+    )
 
 
 def register(app: typer.Typer) -> None:
