@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import typer
@@ -24,13 +23,13 @@ def velocity_table(
     """Rows of (name, per-cycle (x m, y m, theta rad) or None, cycle time s, note)."""
     table = Table(title=title)
     table.add_column("gait", no_wrap=True)
-    for col in ("x BL/cyc", "y BL/cyc", "θ rad/cyc", "x mm/s", "y mm/s", "θ °/s"):
+    for col in ("x BL/cyc", "y BL/cyc", "θ rad/cyc", "x mm/s", "y mm/s"):
         table.add_column(col, justify="right", no_wrap=True)
     if note:
         table.add_column(note)
     for name, velocity, cycle_time, text in rows:
         if velocity is None:
-            cells = ["-"] * 6
+            cells = ["-"] * 5
         else:
             x, y, th = velocity
             cells = [
@@ -39,7 +38,6 @@ def velocity_table(
                 f"{th:+.4f}",
                 f"{1000 * x / cycle_time:+.2f}",
                 f"{1000 * y / cycle_time:+.2f}",
-                f"{math.degrees(th) / cycle_time:+.2f}",
             ]
         table.add_row(name, *cells, *([text] if note else []))
     return table
