@@ -77,3 +77,16 @@ def test_python_dash_m_runs_the_cli():
         [sys.executable, "-m", "hsagait", "--version"], capture_output=True, text=True, check=False
     )
     assert result.returncode == 0 and result.stdout.strip() == f"hsagait {__version__}"
+
+
+def test_play_on_the_simulator_prints_a_velocity_table(repo, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "hsagait.yaml").write_text("sim: {pose: truth, seed: 1}\n")
+    result = run("play", str(repo / "gaits" / "handcrafted.yaml"), "--cycles", "2")
+    assert result.exit_code == 0, result.output
+    assert "handcrafted: 2 cycles at 0.1 s/step on sim" in result.stdout
+    row = next(ln for ln in result.stdout.splitlines() if ln.startswith("│ handcrafted"))
+    x_bl, _, _, x_mm, _ = (float(c) for c in row.strip("│ ").split("│")[1:6])
+    # The hand-crafted gait walks forward on the simulated robot, at mm/s.
+    assert x_bl > 0 and 0.3 < x_mm < 30
+    assert x_mm == pytest.approx(1000 * x_bl * 0.15 / (11 * 0.1), rel=0.02)

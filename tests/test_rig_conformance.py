@@ -19,7 +19,25 @@ def _fake() -> Rig:
     return kinematic_rig(lambda s: (0.001 * (s[0] - 0.5), 0.0, 0.0))
 
 
-FACTORIES: dict[str, Callable[[], Rig]] = {"kinematic-fake": _fake}
+def _sim() -> Rig:
+    from hsagait.config import load_config
+    from hsagait.rig import make_rig
+
+    return make_rig(load_config(search_cwd=False).with_sim(pose="truth"))
+
+
+def _sim_tracked() -> Rig:
+    from hsagait.config import load_config
+    from hsagait.rig import make_rig
+
+    return make_rig(load_config(search_cwd=False).with_sim(pose="tracker"))
+
+
+FACTORIES: dict[str, Callable[[], Rig]] = {
+    "kinematic-fake": _fake,
+    "sim": _sim,
+    "sim-tracked": _sim_tracked,
+}
 
 
 @pytest.fixture(params=sorted(FACTORIES))
