@@ -12,7 +12,7 @@ from hsagait.errors import RigError, TraceError
 from hsagait.rig import Rig
 from hsagait.trace import TraceResult, TraceStopped, load_library
 from hsagait.trace.library import GAIT_NAMES
-from hsagait.trace.openloop import OPEN_LOOP_GAITS, trace_open_loop
+from hsagait.trace.openloop import OPEN_LOOP_GAITS, require_velocities, trace_open_loop
 from hsagait.trace.paths import (
     DEFAULT_LETTER_HEIGHT,
     Polyline,
@@ -44,6 +44,12 @@ TOLERANCE_OPTION = typer.Option(
 )
 CHECK_OPTION = typer.Option(
     None, "--check-every", help="Gait cycles between drift checks (default: config, 4)."
+)
+LOOKAHEAD_OPTION = typer.Option(
+    True,
+    "--lookahead/--no-lookahead",
+    help="Also correct a drift that would pass the tolerance before the next check "
+    "(--no-lookahead: the paper's rule, correct only once it has).",
 )
 AGE_OPTION = typer.Option(
     None, "--age", help="Simulator only: wear the robot by this many hours of walking first."
@@ -89,6 +95,7 @@ def _run(
     plot: Path | None,
     tolerance: tuple[float, float, float] | None,
     check_every: int | None,
+    lookahead: bool,
     age: float | None,
     robot: str | None,
     seed: int | None,
@@ -98,6 +105,8 @@ def _run(
     check_placement(placement)
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     library = load_library(gaits, config, OPEN_LOOP_GAITS if open_loop else GAIT_NAMES)
+    if open_loop:
+        require_velocities(library)
     stem = f"trace-{label}{'-open' if open_loop else ''}"
     log_path = log if log is not None else Path(f"{stem}.csv")
     plot_path = plot if plot is not None else Path(f"{stem}.png")
@@ -130,6 +139,7 @@ def _run(
                     check_every=check_every,
                     log_path=log_path,
                     observer=say,
+                    lookahead=lookahead,
                 )
         except TraceStopped as stop:
             _report(stop.result, label, plot_path, config)
@@ -167,6 +177,7 @@ def letter_cmd(
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
     check_every: int | None = CHECK_OPTION,
+    lookahead: bool = LOOKAHEAD_OPTION,
     age: float | None = AGE_OPTION,
     robot: str | None = common.ROBOT_OPTION,
     seed: int | None = common.SEED_OPTION,
@@ -185,6 +196,7 @@ def letter_cmd(
         plot=plot,
         tolerance=tolerance,
         check_every=check_every,
+        lookahead=lookahead,
         age=age,
         robot=robot,
         seed=seed,
@@ -203,6 +215,7 @@ def path_cmd(
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
     check_every: int | None = CHECK_OPTION,
+    lookahead: bool = LOOKAHEAD_OPTION,
     age: float | None = AGE_OPTION,
     robot: str | None = common.ROBOT_OPTION,
     seed: int | None = common.SEED_OPTION,
@@ -221,6 +234,7 @@ def path_cmd(
         plot=plot,
         tolerance=tolerance,
         check_every=check_every,
+        lookahead=lookahead,
         age=age,
         robot=robot,
         seed=seed,

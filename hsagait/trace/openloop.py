@@ -34,6 +34,21 @@ class PlannedMove:
     amount: float
 
 
+def require_velocities(library: GaitLibrary, names: tuple[str, ...] = OPEN_LOOP_GAITS) -> None:
+    """Refuse a library gait with no stored velocity (open loop plans from them)."""
+    for name in names:
+        if library[name].velocity is None:
+            raise _no_velocity(library, name)
+
+
+def _no_velocity(library: GaitLibrary, name: str) -> TraceError:
+    file = library.folder / (name + ".yaml")
+    return TraceError(
+        f"gait '{name}' ({file}) has no stored velocity; open loop plans from it: "
+        f"run `hsagait measure {file}`"
+    )
+
+
 def plan_open_loop(segments: list[Segment], library: GaitLibrary) -> list[PlannedMove]:
     """The gait sequence for ``segments`` from the library's stored mean velocities."""
     moves: list[PlannedMove] = []
@@ -41,10 +56,7 @@ def plan_open_loop(segments: list[Segment], library: GaitLibrary) -> list[Planne
         name = seg.primary_gait
         gait = library[name]
         if gait.velocity is None:
-            raise TraceError(
-                f"gait '{name}' ({library.folder / (name + '.yaml')}) has no stored velocity; "
-                f"open loop needs one: run `hsagait measure {library.folder / (name + '.yaml')}`"
-            )
+            raise _no_velocity(library, name)
         axis, sign = GAIT_AXES[name]
         rate = gait.velocity.mean[axis] * sign
         if not rate > 0:

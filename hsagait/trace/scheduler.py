@@ -29,8 +29,11 @@ from hsagait.trace.paths import Polyline
 from hsagait.trace.segments import ROTATE, Segment, decompose
 
 NEAR_ZERO = 0.1  # fraction of the tolerance that counts as "back near zero"
-STALL_RUNS = 3  # primary runs in a row without progress before the trace gives up
-MAX_CORRECTION_RUNS = 12  # corrective runs on one component before the trace gives up
+LOOKAHEAD = 2.0  # correct early when the drift would pass the tolerance within this many
+# check intervals at the per-cycle drift the last primary run measured (sim drift is noisy)
+STALL_RUNS = 3  # runs in a row without progress before the trace gives up
+MAX_CORRECTION_RUNS = 250  # corrective runs on one drift before the trace gives up
+# (it gives up sooner when STALL_RUNS runs in a row bring the drift no closer to zero)
 MAX_CORRECTIONS_PER_CHECK = 6  # corrective gaits in a row before the primary resumes
 
 
@@ -167,13 +170,13 @@ class ClosedLoop:
         exceed it within the next ``ahead`` primary cycles at the last measured ``drift``
         per cycle), run its corrective gait."""
         given_up: set[int] = set()
-        for attempt in range(MAX_CORRECTIONS_PER_CHECK):
+        for _ in range(MAX_CORRECTIONS_PER_CHECK):
             e = errors(pose)
             over = []
             for a in watched:
                 if a in given_up:
                     continue
-                predicted = e[a] + (drift[a] * ahead if attempt == 0 else 0.0)
+                predicted = e[a] + LOOKAHEAD * drift[a] * ahead
                 worst = max(abs(e[a]), abs(predicted))
                 if worst > self.tolerance[a]:
                     over.append((worst / self.tolerance[a], a))
@@ -195,15 +198,23 @@ class ClosedLoop:
         start_sign = 1 if first > 0 else -1
         near = NEAR_ZERO * self.tolerance[axis]
         played = False
+        best, stalled = abs(first), 0
         for _ in range(MAX_CORRECTION_RUNS):
             e = errors(pose)[axis]
             rate = self.rates.get(gait)
             if e * start_sign <= near or (rate is not None and abs(e) <= rate / 2):
                 return pose, played
+            if stalled >= STALL_RUNS:
+                break
             cycles = chunk(abs(e), rate, self.k)
             pose = d.play(gait, cycles, CORRECTION, index)
             played = True
-            self.rates.update(gait, (e - errors(pose)[axis]) * start_sign, cycles)
+            after = errors(pose)[axis]
+            self.rates.update(gait, (e - after) * start_sign, cycles)
+            if abs(after) < best:
+                best, stalled = abs(after), 0
+            else:
+                stalled += 1
         e = errors(pose)[axis]
         if abs(e) > self.tolerance[axis]:
             unit = "rad" if axis == 2 else "m"

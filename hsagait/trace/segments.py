@@ -19,7 +19,7 @@ TRANSLATE = "translate"
 # "path" segments are the path itself (the only ones that count in the error figures).
 APPROACH = "approach"
 PATH = "path"
-MIN_TURN = 1e-6  # rad: smaller turns are not worth a segment
+MIN_TURN = 0.005  # rad (0.3 deg): smaller turns are not worth a segment
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from hsagait.config import WorkspaceConfig
 from hsagait.errors import TraceError
 from hsagait.trace.paths import (
     bounds,
@@ -20,8 +19,7 @@ from hsagait.trace.paths import (
     path_length,
     place,
 )
-
-CAGE = WorkspaceConfig(center=(0.0, 0.0), size=0.75, margin=0.1)
+from tests.trace.conftest import CAGE
 
 
 def test_default_n_is_30_by_22_5_cm():

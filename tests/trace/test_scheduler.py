@@ -109,7 +109,9 @@ def test_rotation_picks_the_right_corrective_gait(config, library, drift, expect
     assert in_rotation and {r.gait for r in in_rotation} == {expected}
     end_of_rotation = [r for r in result.log.rows if r.segment == 0][-1].pose
     assert end_of_rotation.theta == pytest.approx(math.pi / 2, abs=0.025 + 1e-9)
-    assert math.hypot(end_of_rotation.x, end_of_rotation.y) <= 0.05
+    # The offset from the pivot, along body x and y, is within tolerance.
+    ex, ey, _ = ClosedLoop.rotation_errors(rotation)(end_of_rotation)
+    assert abs(ex) <= 0.05 and abs(ey) <= 0.05
 
 
 def test_wear_changes_speed_but_segments_still_end_on_target(config, library):

@@ -1,0 +1,127 @@
+"""The 30 cm N, closed and open loop, on the default simulated robot fresh and after wear.
+
+Run: python benchmarks/trace.py [--gaits gaits] [--hours 2] [--size 0.3] [--seed 0]
+     [--plots docs/img] [--markdown]
+
+For each robot (fresh, then the same seed aged by ``--hours`` simulated hours of wear with
+``SimRobot.age``) and each mode (closed loop, open loop), a fresh simulated robot is set down
+at the N's first point facing along its first stroke (as an operator would place it), and the
+N — centred in the cage — is traced with the library in ``--gaits``. Prints one row per run:
+RMS and max cross-track error, final position error, duration (simulated seconds),
+corrective gaits (count and cycles), wall time, and whether the run stopped early (e.g. at the
+cage margin). Writes one PNG per robot with the target, closed- and open-loop paths.
+Errors are of the ground-truth pose (the sim's pose source is the ground truth unless
+``sim.pose: tracker`` is configured).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+from hsagait.config import load_config
+from hsagait.rig import make_rig
+from hsagait.trace import TraceStopped, letter, load_library, trace_closed_loop, trace_open_loop
+from hsagait.trace.log import PoseLog
+from hsagait.trace.paths import check_in_workspace, place
+from hsagait.trace.plots import plot_trace
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run_one(config, path, library, hours: float, mode: str):  # type: ignore[no-untyped-def]
+    rig = make_rig(config)
+    try:
+        if hours > 0:
+            rig.robot.age(hours)  # type: ignore[attr-defined]
+        heading = math.atan2(path[1][1] - path[0][1], path[1][0] - path[0][0])
+        rig.extras["world"].place(path[0], heading)
+        t0 = time.perf_counter()
+        try:
+            if mode == "open":
+                result = trace_open_loop(rig, path, library)
+            else:
+                result = trace_closed_loop(rig, path, library, lookahead=mode == "closed")
+        except TraceStopped as stop:
+            result = stop.result
+        return result, time.perf_counter() - t0
+    finally:
+        rig.close()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--gaits", type=Path, default=REPO / "gaits")
+    parser.add_argument("--hours", type=float, default=2.0, help="simulated hours of wear")
+    parser.add_argument("--size", type=float, default=0.30, help="N height (m)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--plots", type=Path, default=REPO / "docs" / "img")
+    parser.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    args = parser.parse_args()
+
+    config = load_config(search_cwd=False).with_robot("sim").with_sim(seed=args.seed)
+    library = load_library(args.gaits, config)
+    path = place(letter("N", args.size), "center", config.workspace)
+    check_in_workspace(path, config.workspace, "N")
+    args.plots.mkdir(parents=True, exist_ok=True)
+
+    header = (
+        "robot",
+        "mode",
+        "RMS xtrack mm",
+        "max xtrack mm",
+        "final err mm",
+        "duration s",
+        "corrections",
+        "corr. cycles",
+        "wall s",
+        "stopped",
+    )
+    rows = []
+    for label, hours in (("fresh", 0.0), (f"worn {args.hours:g} h", args.hours)):
+        logs: list[tuple[str, PoseLog]] = []
+        for mode in ("closed", "paper", "open"):
+            result, wall = run_one(config, path, library, hours, mode)
+            s = result.summary
+            name = {"closed": "closed loop", "paper": "closed, no lookahead"}.get(mode, s.mode)
+            if mode != "paper":
+                logs.append((s.mode, result.log))
+            rows.append(
+                (
+                    label,
+                    name,
+                    f"{1000 * s.rms_cross_track:.1f}",
+                    f"{1000 * s.max_cross_track:.1f}",
+                    f"{1000 * s.final_error:.1f}",
+                    f"{s.duration:.0f}",
+                    str(s.corrections),
+                    str(s.correction_cycles),
+                    f"{wall:.1f}",
+                    "-" if s.stopped is None else s.stopped[:60],
+                )
+            )
+        png = args.plots / f"trace-n-{'fresh' if hours == 0 else 'worn'}.png"
+        plot_trace(
+            logs,
+            png,
+            config.workspace,
+            f"{args.size * 100:.0f} cm N, {label} simulated robot (seed {args.seed})",
+        )
+        print(f"plot: {png}")
+
+    if args.markdown:
+        print("| " + " | ".join(header) + " |")
+        print("|" + "---|" * len(header))
+        for row in rows:
+            print("| " + " | ".join(row) + " |")
+    else:
+        widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+        print("  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True)))
+        for row in rows:
+            print("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)))
+
+
+if __name__ == "__main__":
+    main()

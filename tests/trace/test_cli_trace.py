@@ -1,0 +1,196 @@
+"""`hsagait trace` and `hsagait measure` end to end: on the fake rig, and on the simulator."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from hsagait.cli import common
+from hsagait.cli.app import app
+from hsagait.config import RobotConfig, load_config
+from hsagait.gait import load_gait
+from hsagait.rig import NEUTRAL, Pose
+from hsagait.trace.log import read_log_csv
+from tests.conftest import REPO
+from tests.trace.fakerig import CLEAN, fake_rig, write_library
+
+runner = CliRunner()
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def run(*args: str):
+    return runner.invoke(app, list(args))
+
+
+def one_line_error(result, pattern: str) -> None:
+    assert result.exit_code == 1, result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: ")
+    assert re.search(pattern, lines[0]), lines[0]
+    assert "Traceback" not in result.output
+
+
+class _Rigs(list):
+    """The rigs built during a test, and the fake gaits' motions (editable by the test)."""
+
+
+@pytest.fixture
+def fake(monkeypatch, tmp_path: Path):
+    """Run commands in tmp_path on a fake rig (drifting forward gait) at the cage centre."""
+    monkeypatch.chdir(tmp_path)
+    rigs: _Rigs = _Rigs()
+    motions = dict(CLEAN, forward=(0.002, 0.0004, 0.002))
+
+    def make(config: RobotConfig):
+        cx, cy = config.workspace.center
+        rig, _ = fake_rig(config, motions, start=Pose(cx, cy, 0.0, 0.0))
+        rigs.append(rig)
+        return rig
+
+    monkeypatch.setattr(common, "make_rig", make)
+    write_library(tmp_path / "gaits")
+    rigs.motions = motions  # type: ignore[attr-defined]
+    return rigs
+
+
+def test_trace_letter_n_closed_loop(fake, tmp_path: Path):
+    result = run("trace", "letter", "N", "--size", "0.2")
+    assert result.exit_code == 0, result.output
+    assert "cross-track error: RMS" in result.stdout
+    assert "corrective gaits:" in result.stdout
+    rows = read_log_csv(tmp_path / "trace-N.csv")
+    assert {r["event"] for r in rows} >= {"start", "primary", "correction"}
+    assert (tmp_path / "trace-N.png").read_bytes().startswith(PNG)
+    assert fake[0].robot.applied[-1] == NEUTRAL
+    assert fake[0].robot.closed
+
+
+def test_trace_open_loop_and_options(fake, tmp_path: Path):
+    result = run(
+        "trace",
+        "letter",
+        "n",
+        "--open-loop",
+        "--size",
+        "0.2",
+        "--log",
+        "out.csv",
+        "--plot",
+        "out.png",
+    )
+    assert result.exit_code == 0, result.output
+    assert "mode: open loop" in result.stdout
+    assert "corrective gaits: 0" in result.stdout
+    assert (tmp_path / "out.csv").is_file() and (tmp_path / "out.png").is_file()
+
+
+def test_trace_path_with_tolerance(fake, tmp_path: Path):
+    (tmp_path / "line.csv").write_text("x,y\n0,0\n0.15,0\n", encoding="utf-8")
+    result = run(
+        "trace", "path", "line.csv", "--place", "robot", "--tolerance", "0.01", "0.01", "0.02"
+    )
+    assert result.exit_code == 0, result.output
+    rows = read_log_csv(tmp_path / "trace-line.csv")
+    assert max(float(r["cross_track"]) for r in rows if r["cross_track"]) <= 0.012
+    assert "correction" in {r["event"] for r in rows}
+
+
+def test_trace_stop_is_reported_with_the_log(fake, tmp_path: Path):
+    # Placed at the robot (cage centre), a 0.2 m line; the forward gait veers left so hard
+    # that, with a tolerance too loose to correct, the robot crosses the cage margin.
+    fake.motions["forward"] = (0.002, 0.003, 0.0)
+    (tmp_path / "long.csv").write_text("0,0\n0.2,0\n", encoding="utf-8")
+    result = run("trace", "path", "long.csv", "--place", "robot", "--tolerance", "1", "1", "1")
+    assert result.exit_code == 1
+    assert "trace stopped:" in result.stderr and "cage wall" in result.stderr
+    assert "pose log saved to trace-long.csv" in result.stderr
+    assert "Traceback" not in result.output
+    assert (tmp_path / "trace-long.csv").is_file() and (tmp_path / "trace-long.png").is_file()
+    assert fake[0].robot.applied[-1] == NEUTRAL
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [
+        (["trace", "letter", "Q"], r"unknown letter 'Q'; known letters: 'C', .*'N'"),
+        (["trace", "letter", "N", "--size", "0.6"], r"larger than the workspace"),
+        (["trace", "letter", "N", "--place", "middle"], r"--place: unknown placement"),
+        (["trace", "letter", "N", "--check-every", "0"], r"--check-every: value 0"),
+        (["trace", "letter", "N", "--tolerance", "0", "0.05", "0.05"], r"--tolerance: x"),
+        (["trace", "path", "empty.csv"], r"empty.csv: the path is empty"),
+        (["trace", "path", "one.csv"], r"one.csv: the path has only 1 distinct point"),
+        (["trace", "path", "bad.csv"], r"bad.csv: line 3: expected two numbers 'x,y'"),
+        (["trace", "path", "none.csv"], r"none.csv: file not found"),
+        (["trace", "path", "far.yaml"], r"point 2 .* from the cage wall"),
+    ],
+)
+def test_bad_input_is_one_line(fake, tmp_path: Path, args: list[str], pattern: str):
+    (tmp_path / "empty.csv").write_text("x,y\n", encoding="utf-8")
+    (tmp_path / "one.csv").write_text("0.4,0\n", encoding="utf-8")
+    (tmp_path / "bad.csv").write_text("x,y\n0.4,0\n0.5;0\n", encoding="utf-8")
+    (tmp_path / "far.yaml").write_text("points: [[0.45, 0], [0.8, 0]]\n", encoding="utf-8")
+    one_line_error(run(*args), pattern)
+    assert fake == []  # refused before any rig was built
+
+
+def test_missing_gait_names_the_command(fake, tmp_path: Path):
+    (tmp_path / "gaits" / "left.yaml").unlink()
+    one_line_error(
+        run("trace", "letter", "N"),
+        r"gait 'left' is missing .*gaits/left.yaml not found; make it with "
+        r"`hsagait search --reward left`",
+    )
+    # Open loop does not need the shuffles.
+    assert run("trace", "letter", "N", "--open-loop", "--size", "0.1").exit_code == 0
+
+
+def test_open_loop_needs_stored_velocities(fake, tmp_path: Path):
+    write_library(tmp_path / "gaits", {"turn-right": None})
+    one_line_error(
+        run("trace", "letter", "N", "--open-loop"),
+        r"gait 'turn-right' .* has no stored velocity; .*run `hsagait measure .*turn-right.yaml`",
+    )
+
+
+def test_measure_stores_velocity_and_plots(fake, tmp_path: Path):
+    write_library(tmp_path / "gaits", {"forward": None, "left": None})
+    result = run(
+        "measure",
+        "gaits/forward.yaml",
+        "gaits/left.yaml",
+        "--cycles",
+        "4",
+        "--repeats",
+        "3",
+        "--plot",
+        "v.png",
+    )
+    assert result.exit_code == 0, result.output
+    assert "forward" in result.stdout and "± " in result.stdout
+    assert (tmp_path / "v.png").read_bytes().startswith(PNG)
+    gait = load_gait(tmp_path / "gaits" / "left.yaml", load_config(search_cwd=False))
+    assert gait.velocity is not None
+    assert gait.velocity.mean[1] == pytest.approx(0.002)
+    assert (gait.velocity.cycles, gait.velocity.repeats) == (4, 3)
+
+
+def test_measure_bad_input(fake, tmp_path: Path):
+    one_line_error(run("measure", "gaits/forward.yaml", "--repeats", "0"), r"--repeats: value 0")
+    one_line_error(run("measure", "nope.yaml"), r"nope.yaml: file not found")
+
+
+def test_trace_on_the_simulator(tmp_path: Path, monkeypatch):
+    """A short closed-loop line on the simulated robot with the repository's gait library."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "short.csv").write_text("x,y\n0,0\n0.03,0\n", encoding="utf-8")
+    result = run("trace", "path", "short.csv", "--place", "robot", "--gaits", str(REPO / "gaits"))
+    assert result.exit_code == 0, result.output
+    rows = read_log_csv(tmp_path / "trace-short.csv")
+    assert len(rows) >= 3
+    assert "final position error" in result.stdout
+    assert (tmp_path / "trace-short.png").read_bytes().startswith(PNG)
