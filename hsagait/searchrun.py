@@ -260,9 +260,10 @@ class ResumeEvaluator:
             )
         if self.replay:
             self.live.recording = False
-            motion, count = self.live.motion_time, self.live.evaluations
-            again = self.live(pairs)
-            self.live.motion_time, self.live.evaluations = motion, count
+            live = self.live
+            kept = (live.motion_time, live.evaluations, live.pauses)
+            again = live(pairs)
+            live.motion_time, live.evaluations, live.pauses = kept
             self.replayed += 1
             if again.reward != ev.reward:
                 self.mismatches += 1

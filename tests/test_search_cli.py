@@ -232,3 +232,27 @@ def test_resume_with_another_config_is_refused(work: Path) -> None:
     (work / "other.yaml").write_text("travel_limit: 0.7\n")
     result = run("--config", "other.yaml", "search", "--resume", str(log))
     one_line_error(result, r"another robot config")
+
+
+def test_hardware_style_pause_prompts_the_user(work: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A rig without recenter (as on hardware): the CLI asks the user; no answer stops safely."""
+    real_open = common.open_rig
+
+    def open_near_wall(ctx, config):  # type: ignore[no-untyped-def]
+        rig = real_open(ctx, config)
+        rig.recenter = None
+        cx, cy = config.workspace.center
+        rig.extras["world"].place((cx + config.workspace.size / 2 - 0.04, cy), 0.0)
+        return rig
+
+    monkeypatch.setattr(common, "open_rig", open_near_wall)
+    result = runner.invoke(
+        app, ["search", "--reward", "forward", *FAST, "--log", "s.jsonl"], input="\n"
+    )
+    assert result.exit_code == 130, result.output
+    assert result.stderr.count("search paused: robot near the cage wall") == 2
+    assert "Move the robot back to the cage centre" in result.stderr
+    assert "resume with: hsagait search --resume s.jsonl" in result.stderr
+    records = [json.loads(x) for x in Path("s.jsonl").read_text().splitlines()]
+    assert [r["action"] for r in records if r["type"] == "workspace"] == ["user"]
+    assert records[-1]["type"] == "interrupted"
