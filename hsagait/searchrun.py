@@ -378,6 +378,24 @@ def check_output_folder(out: Path) -> None:
         ) from None
 
 
+def check_log_path(log: Path) -> None:
+    """Refuse a new log that exists already or whose folder cannot be made or written."""
+    log = Path(log)
+    if log.exists():
+        raise SearchError(
+            f"--log {log}: already exists; resume it with --resume or pick a new name"
+        )
+    try:
+        log.parent.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".hsagait-probe-", dir=log.parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise SearchError(
+            f"--log {log}: folder {log.parent} is not writable ({exc.strerror or exc})"
+        ) from None
+
+
 def save_with_backup(gait: Gait, out: Path) -> Path | None:
     """Write ``gait`` to ``out``; an existing file is first copied to ``.history/``."""
     out = Path(out)

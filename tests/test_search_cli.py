@@ -256,3 +256,11 @@ def test_hardware_style_pause_prompts_the_user(work: Path, monkeypatch: pytest.M
     records = [json.loads(x) for x in Path("s.jsonl").read_text().splitlines()]
     assert [r["action"] for r in records if r["type"] == "workspace"] == ["user"]
     assert records[-1]["type"] == "interrupted"
+
+
+def test_log_path_problems_are_refused_before_the_robot_moves(work: Path) -> None:
+    (work / "taken.jsonl").write_text("x\n")
+    one_line_error(run("search", "-r", "forward", "--log", "taken.jsonl"), "already exists")
+    (work / "afile").write_text("")
+    one_line_error(run("search", "-r", "forward", "--log", "afile/s.jsonl"), "not writable")
+    assert not (work / "gaits" / "forward.yaml").exists()

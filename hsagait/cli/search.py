@@ -30,6 +30,7 @@ from hsagait.searchrun import (
     SearchOutcome,
     SearchPlan,
     WorkspacePause,
+    check_log_path,
     check_output_folder,
     default_log_path,
     run_search,
@@ -362,6 +363,8 @@ def search_cmd(
                 measure_repeats=measure_repeats,
             )
         )
+    for plan in plans:
+        check_log_path(plan.log)
     for k, plan in enumerate(plans):
         if len(plans) > 1:
             common.console.print(f"[bold]preset {k + 1} of {len(plans)}: {plan.reward.name}")
@@ -437,6 +440,7 @@ def refine_cmd(
         measure_cycles=measure_cycles,
         measure_repeats=measure_repeats,
     )
+    check_log_path(plan.log)
     _execute(ctx, config, plan, invocation)
 
 
