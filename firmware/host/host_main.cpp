@@ -2,7 +2,7 @@
 //
 //   hsagait-virtual-servo [--pty | --stdio] [--log FILE] [--watchdog-ms N]
 //                         [--protocol-version N] [--osc HZ] [--no-pca]
-//   hsagait-virtual-servo --fuzz [--watchdog-ms N] < bytes
+//   hsagait-virtual-servo --fuzz [--watchdog-ms N] [--check-max-us N] < bytes
 //
 // --pty creates a pseudo-terminal, prints its slave path on stdout and serves the link on
 // it (the host driver opens that path with pyserial, exactly as it opens the Teensy).
@@ -121,6 +121,7 @@ struct Options {
   LinkOptions link;
   uint32_t chip_osc_hz = kDefaultOscillatorHz;
   bool no_pca = false;
+  uint32_t check_max_us = 0;  // fuzz: check against a tighter max than the core's (self-test)
 };
 
 [[noreturn]] void usage(const char* why) {
@@ -158,6 +159,8 @@ Options parse(int argc, char** argv) {
       o.link.protocol_version = static_cast<uint8_t>(number_arg(argc, argv, &i, 0, 255));
     } else if (a == "--osc") {
       o.chip_osc_hz = static_cast<uint32_t>(number_arg(argc, argv, &i, 1000000, 100000000));
+    } else if (a == "--check-max-us") {
+      o.check_max_us = static_cast<uint32_t>(number_arg(argc, argv, &i, 1, 65535));
     } else if (a == "--no-pca") {
       o.no_pca = true;
     } else {
@@ -256,7 +259,6 @@ int fuzz(const Options& opt, HostBoard& board, ServoLink& link) {
     if (n <= 0) break;
     input.insert(input.end(), buf, buf + n);
   }
-  (void)opt;
   uint32_t now = 0;
   link.begin(now);
   size_t pulses_seen = 0;
@@ -281,7 +283,7 @@ int fuzz(const Options& opt, HostBoard& board, ServoLink& link) {
       } else if (!link.commanded()) {
         why = "output before the first pulse command";
       } else if (!ticks_inside(t, pca.prescale(), osc, link.limits(ch).min_us,
-                               link.limits(ch).max_us)) {
+                               opt.check_max_us ? opt.check_max_us : link.limits(ch).max_us)) {
         why = "pulse outside the channel's limits";
       } else if (!ticks_inside(t, pca.prescale(), osc, kHardMinUs, kHardMaxUs)) {
         why = "pulse outside the hard limits";

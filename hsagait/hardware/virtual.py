@@ -190,11 +190,13 @@ class VirtualDevice:
             time.sleep(0.01)
 
 
-def run_fuzz(binary: Path, data: bytes, timeout: float = 60.0) -> tuple[int, str]:
+def run_fuzz(
+    binary: Path, data: bytes, *, timeout: float = 60.0, extra: tuple[str, ...] = ()
+) -> tuple[int, str]:
     """Feed ``data`` through the device's fuzz mode; return (exit code, its output)."""
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=0")
     result = subprocess.run(
-        [str(binary), "--fuzz"],
+        [str(binary), "--fuzz", *extra],
         input=data,
         capture_output=True,
         timeout=timeout,
