@@ -30,11 +30,13 @@ from hsagait.rig import Pose, wrap_angle
 from hsagait.tracking.detector import TagDetector, TagSighting
 from hsagait.tracking.frames import FrameLike, FrameSource
 from hsagait.tracking.geometry import CameraModel, TableFrame, fit_planar, tag_corners
+from hsagait.tracking.refine import refine_corners
 
 ORIGIN_WINDOW = 100  # origin sightings averaged into the table frame
 ORIGIN_JUMP_PX = 2.0  # a corner moving this far means the camera (or the origin tag) moved
 MAX_FIT_RESIDUAL = 0.002  # m; a robot tag whose corners fit its square worse is refused
-SHARP_EDGE = 40.0  # grey levels per pixel; in-focus tag edges are steeper than this
+SHARP_EDGE = 35.0  # grey levels per pixel; in-focus tag edges are steeper than this
+MAX_BLUR_PX = 1.1  # Gaussian sigma of the tag edges beyond which a frame is refused
 ALL_FAMILIES = ("tag36h11", "tag25h9", "tag16h5", "tagStandard41h12", "tagCircle21h7")
 
 
@@ -102,14 +104,15 @@ def edge_strength(image: np.ndarray, window: tuple[int, int, int, int] | None = 
     small = image.astype(np.float32)
     gx = cv2.Sobel(small, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(small, cv2.CV_32F, 0, 1, ksize=3)
-    return float(np.percentile(np.hypot(gx, gy), 99.5)) / 8.0
+    return float(np.percentile(np.hypot(gx, gy), 99.9)) / 8.0
 
 
 class Tracker:
     """Turns frames into :class:`FrameResult` (one detector per thread; windows between frames)."""
 
-    def __init__(self, config: RobotConfig) -> None:
+    def __init__(self, config: RobotConfig, *, refine: bool = True) -> None:
         self.config = config
+        self.refine = refine
         self.tags = config.tags
         self.model = CameraModel.from_config(config.camera)
         self.detector = TagDetector(config.tags)
@@ -160,14 +163,32 @@ class Tracker:
             t=frame.t, sightings=seen, origin=found.get("origin"), robot=found.get("robot")
         )
         result.missing = [role for role in ("origin", "robot") if role not in found]
-        if result.origin is not None:
-            result.table = self._origin.update(self.model.normalize(result.origin.corners))
+        blurred = []
+        origin_corners = robot_corners = None
+        for role, sighting in (("origin", result.origin), ("robot", result.robot)):
+            if sighting is None:
+                continue
+            normalized, blur = self.corners(frame.image, sighting)
+            if blur is not None and blur > MAX_BLUR_PX:
+                blurred.append(f"{role} tag edges blurred over {blur:.1f} px")
+            elif role == "origin":
+                origin_corners = normalized
+            else:
+                robot_corners = normalized
+        if origin_corners is not None:
+            result.table = self._origin.update(origin_corners)
         if result.missing:
             result.problem = "not seen: " + ", ".join(result.missing)
             return result
-        if result.table is None or result.robot is None:  # unreachable: both were found
+        if blurred:
+            result.problem = (
+                f"{' and '.join(blurred)} (limit {MAX_BLUR_PX:g} px): focus the lens, "
+                f"add light or keep the camera and robot still"
+            )
             return result
-        normalized = self.model.normalize(result.robot.corners)
+        if result.table is None or robot_corners is None:  # unreachable: both were usable
+            return result
+        normalized = robot_corners
         on_plane = result.table.intersect(normalized, self.tags.robot_height)
         tx, ty, theta, residual = fit_planar(self._robot_model, on_plane)
         if residual > MAX_FIT_RESIDUAL:
@@ -188,6 +209,15 @@ class Tracker:
             tag_xy=(tx, ty),
         )
         return result
+
+    def corners(self, image: np.ndarray, sighting: TagSighting) -> tuple[np.ndarray, float | None]:
+        """A tag's corners, undistorted and normalized (edge-refined where possible), and the
+        blur (px) of its edges when it could be measured."""
+        if self.refine:
+            refined = refine_corners(image, sighting.corners, self.model, self.tags.family)
+            if refined is not None:
+                return refined.normalized, refined.blur
+        return self.model.normalize(sighting.corners), None
 
     def last_window(self, role: str, shape: tuple[int, ...]) -> tuple[int, int, int, int] | None:
         last = self._last.get(role)
@@ -273,8 +303,8 @@ class TrackedPoseSource:
         tags = self.config.tags
         ids = {"origin": tags.origin_id, "robot": tags.robot_id}
         when = f"for {elapsed:.1f} s ({n} frame{'s' if n != 1 else ''} from {self.source.name})"
-        if not result.missing:  # seen, but the pose was refused
-            return f"robot tag (id {tags.robot_id}, {tags.family}): {result.problem} {when}"
+        if not result.missing:  # both seen, but the pose was refused
+            return f"no usable pose {when}: {result.problem}"
         names = " and ".join(
             f"{role} tag (id {ids[role]}, {tags.family})" for role in result.missing
         )

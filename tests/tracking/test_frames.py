@@ -1,0 +1,195 @@
+"""Frame sources: camera device (through a fake cv2.VideoCapture), video file, image folder."""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from hsagait.errors import TrackingError
+from hsagait.tracking import frames
+from hsagait.tracking.frames import (
+    CameraSource,
+    ImageFolderSource,
+    VideoSource,
+    open_frame_source,
+)
+
+
+class FakeCapture:
+    """Stands in for cv2.VideoCapture: numbered frames at a fixed rate, optionally stalling."""
+
+    def __init__(
+        self,
+        spec: object,
+        *,
+        size: tuple[int, int] = (1280, 720),
+        fps: float = 100.0,
+        opened: bool = True,
+        stall_after: int | None = None,
+        fail_after: int | None = None,
+    ) -> None:
+        self.spec = spec
+        self.size = size
+        self.fps = fps
+        self.opened = opened
+        self.stall_after = stall_after
+        self.fail_after = fail_after
+        self.count = 0
+        self.released = threading.Event()
+        self.requested: dict[int, float] = {}
+
+    def isOpened(self) -> bool:  # noqa: N802 - OpenCV's name
+        return self.opened
+
+    def set(self, prop: int, value: float) -> bool:
+        self.requested[prop] = value
+        return True
+
+    def get(self, prop: int) -> float:
+        return self.fps if prop == cv2.CAP_PROP_FPS else 0.0
+
+    def read(self) -> tuple[bool, np.ndarray | None]:
+        if self.fail_after is not None and self.count >= self.fail_after:
+            return False, None
+        if self.stall_after is not None and self.count >= self.stall_after:
+            self.released.wait(5.0)  # a camera that stopped delivering
+            return False, None
+        time.sleep(1.0 / self.fps)
+        self.count += 1
+        w, h = self.size
+        image = np.full((h, w, 3), self.count % 256, np.uint8)  # BGR, value = frame number
+        return True, image
+
+    def release(self) -> None:
+        self.released.set()
+
+
+@pytest.fixture
+def camera(config):  # type: ignore[no-untyped-def]
+    return dataclasses.replace(config.camera, fps=100.0, max_frame_age=0.1)
+
+
+def patch_capture(monkeypatch, **kw):  # type: ignore[no-untyped-def]
+    made: list[FakeCapture] = []
+
+    def factory(spec: object) -> FakeCapture:
+        made.append(FakeCapture(spec, **kw))
+        return made[-1]
+
+    monkeypatch.setattr(cv2, "VideoCapture", factory)
+    return made
+
+
+def test_camera_source_returns_newest_frames_in_order(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
+    made = patch_capture(monkeypatch)
+    source = CameraSource(camera, device=0)
+    try:
+        first = source.read()
+        time.sleep(0.05)  # several frames arrive; only the newest is handed out
+        second = source.read()
+        assert first.image.shape == (720, 1280) and first.image.dtype == np.uint8
+        assert second.t > first.t
+        assert int(second.image[0, 0]) - int(first.image[0, 0]) >= 2
+        assert made[0].requested[cv2.CAP_PROP_FRAME_WIDTH] == 1280
+    finally:
+        source.close()
+    assert made[0].released.is_set()
+    source.close()  # twice is fine
+
+
+def test_no_camera_lists_the_cameras_found(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
+    patch_capture(monkeypatch, opened=False)
+    monkeypatch.setattr(frames, "list_cameras", lambda: ["/dev/video0", "/dev/video2"])
+    with pytest.raises(TrackingError, match=r"no camera at index 3; cameras found: /dev/video0, "):
+        CameraSource(camera, device=3)
+    monkeypatch.setattr(frames, "list_cameras", list)
+    with pytest.raises(TrackingError, match=r"no camera at /dev/video9; cameras found: none"):
+        CameraSource(camera, device="/dev/video9")
+
+
+def test_camera_that_ignores_the_requested_size(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
+    made = patch_capture(monkeypatch, size=(640, 480))
+    with pytest.raises(TrackingError, match=r"ignores the requested size: it delivers 640x480.*1280x720"):
+        CameraSource(camera, device=0)
+    assert made[0].released.is_set()
+
+
+def test_camera_that_ignores_the_requested_rate(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
+    patch_capture(monkeypatch, fps=30.0)
+    with pytest.raises(TrackingError, match=r"ignores the requested rate: it runs at 30 fps"):
+        CameraSource(camera, device=0)
+
+
+def test_stale_frame_is_refused(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
+    patch_capture(monkeypatch, stall_after=3)
+    source = CameraSource(camera, device=0)
+    try:
+        time.sleep(0.3)  # the camera stalled after its third frame
+        with pytest.raises(TrackingError, match=r"stale frame refused: newest frame is 0\.\d+ s old"):
+            source.read()
+        with pytest.raises(TrackingError, match=r"stale frame refused"):
+            source.read()  # a stale frame is never handed out, however often one asks
+    finally:
+        source.close()
+
+
+def test_camera_that_stops_delivering(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
+    patch_capture(monkeypatch, fail_after=4)
+    source = CameraSource(camera, device=0)
+    try:
+        time.sleep(0.1)
+        with pytest.raises(TrackingError, match=r"stopped delivering frames"):
+            for _ in range(10):
+                source.read()
+    finally:
+        source.close()
+
+
+def write_video(path: Path, images: list[np.ndarray], fps: float = 15.0) -> None:
+    h, w = images[0].shape[:2]
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w, h), False)
+    assert writer.isOpened()
+    for image in images:
+        writer.write(image)
+    writer.release()
+
+
+def test_video_source_reads_then_says_it_ended(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    images = [np.full((120, 160), 40 * i, np.uint8) for i in range(4)]
+    write_video(tmp_path / "clip.mp4", images)
+    source = open_frame_source(str(tmp_path / "clip.mp4"), config.camera)
+    assert isinstance(source, VideoSource)
+    times = [source.read().t for _ in range(4)]
+    assert times == pytest.approx([0.0, 1 / 15, 2 / 15, 3 / 15])
+    with pytest.raises(TrackingError, match=r"video .*clip\.mp4 ended after 4 frames"):
+        source.read()
+    source.close()
+
+
+def test_image_folder_source(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    for i in range(3):
+        cv2.imwrite(str(tmp_path / f"f{i:02d}.png"), np.full((50, 60, 3), 10 * i, np.uint8))
+    (tmp_path / "notes.txt").write_text("not an image")
+    source = open_frame_source(str(tmp_path), config.camera)
+    assert isinstance(source, ImageFolderSource)
+    got = [source.read() for _ in range(3)]
+    assert [int(f.image[0, 0]) for f in got] == [0, 10, 20]
+    assert got[1].t == pytest.approx(1 / config.camera.fps)
+    with pytest.raises(TrackingError, match=r"all 3 images read"):
+        source.read()
+
+
+def test_bad_sources(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(TrackingError, match=r"no images"):
+        open_frame_source(str(tmp_path), config.camera)
+    with pytest.raises(TrackingError, match=r"no such file or folder"):
+        open_frame_source(str(tmp_path / "missing.mp4"), config.camera)
+    (tmp_path / "broken.mp4").write_bytes(b"not a video")
+    with pytest.raises(TrackingError, match=r"cannot open as a video"):
+        open_frame_source(str(tmp_path / "broken.mp4"), config.camera)
