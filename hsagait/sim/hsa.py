@@ -22,7 +22,7 @@ HANDEDNESS = np.array([1.0, -1.0, 1.0, -1.0])
 CONTRACTION_GAIN = 0.7
 # Full-stroke leg extension (m) and tilt (rad) of a nominal leg (stroke 1 on every actuator).
 EXTENSION_STROKE = 0.004
-TILT_STROKE = 0.07
+TILT_STROKE = 0.05
 
 
 def actuator_lengths(states: np.ndarray, strength: np.ndarray) -> np.ndarray:

@@ -83,17 +83,17 @@
   </worldbody>
 
   <actuator>
-    <position name="A_pitch" joint="A_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="A_roll" joint="A_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="A_ext" joint="A_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
-    <position name="B_pitch" joint="B_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="B_roll" joint="B_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="B_ext" joint="B_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
-    <position name="C_pitch" joint="C_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="C_roll" joint="C_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="C_ext" joint="C_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
-    <position name="D_pitch" joint="D_pitch" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="D_roll" joint="D_roll" kp="0.6" timeconst="0.07" ctrlrange="-0.6 0.6"/>
-    <position name="D_ext" joint="D_ext" kp="600" timeconst="0.07" ctrlrange="-0.02 0.02"/>
+    <position name="A_pitch" joint="A_pitch" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="A_roll" joint="A_roll" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="A_ext" joint="A_ext" kp="800" timeconst="0.02" ctrlrange="-0.02 0.02"/>
+    <position name="B_pitch" joint="B_pitch" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="B_roll" joint="B_roll" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="B_ext" joint="B_ext" kp="800" timeconst="0.02" ctrlrange="-0.02 0.02"/>
+    <position name="C_pitch" joint="C_pitch" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="C_roll" joint="C_roll" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="C_ext" joint="C_ext" kp="800" timeconst="0.02" ctrlrange="-0.02 0.02"/>
+    <position name="D_pitch" joint="D_pitch" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="D_roll" joint="D_roll" kp="1.5" timeconst="0.02" ctrlrange="-0.6 0.6"/>
+    <position name="D_ext" joint="D_ext" kp="800" timeconst="0.02" ctrlrange="-0.02 0.02"/>
   </actuator>
 </mujoco>

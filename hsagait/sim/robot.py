@@ -40,8 +40,7 @@ class SimRobot:
         """Wear the robot as ``hours`` of typical walking would, without simulating them."""
         if not hours >= 0:
             raise RigError(f"age: hours {hours!r} must be a number >= 0")
-        self.world.params.age(float(hours))
-        self.world.set_states(self.world.states)
+        self.world.age(float(hours))
 
     @property
     def wear(self) -> np.ndarray:

@@ -18,7 +18,8 @@ import numpy as np
 
 from hsagait.config import RobotConfig
 from hsagait.sim import hsa
-from hsagait.sim.params import EXTENSION_KP, N_LEGS, TILT_KP, RobotParams
+from hsagait.sim import params as robot_params
+from hsagait.sim.params import N_LEGS, RobotParams
 
 LEG_BODIES = ("leg_A", "leg_B", "leg_C", "leg_D")
 # Each leg's hip sits this far in from the body's corners (m).
@@ -34,7 +35,9 @@ TETHER_PULL = 0.15
 # Relaxed (unpowered) servos: the HSAs hold their shape only elastically.
 RELAXED_STIFFNESS = 0.2
 # Physics is advanced in chunks of at most this long (s) between noise/tether updates.
-CHUNK = 0.05
+CHUNK = 0.1
+# Worn strengths and stiffnesses are recomputed when any actuator has worn this much more (h).
+WEAR_REFRESH = 0.01
 SETTLE_TIME = 1.0
 
 
@@ -139,7 +142,8 @@ class SimWorld:
         self._relaxed = False
         self._steps = 0
         self._wall_anchor: tuple[float, float] | None = None
-        self._update_stiffness()
+        self.model.actuator_dynprm[self._act.ravel(), 0] = robot_params.SERVO_TIME_CONSTANT
+        self.refresh_wear()
         self._set_ctrl(self._states, jitter=False)
         self.place(config.workspace.center, 0.0)
         self._steps = 0
@@ -157,7 +161,7 @@ class SimWorld:
         chunk = max(1, round(CHUNK / self.dt))
         while self._steps < target:
             n = min(chunk, target - self._steps)
-            self._update_environment()
+            self._update_environment(n * self.dt)
             mujoco.mj_step(self.model, self.data, n)
             self._steps += n
             if pace and self.realtime:
@@ -180,33 +184,46 @@ class SimWorld:
         grid = np.asarray(states, dtype=float).reshape(N_LEGS, 4)
         self.params.add_travel(np.abs(grid - self._states))
         self._states = grid
-        self._relaxed = False
-        self._update_stiffness()
+        if self._relaxed:
+            self._relaxed = False
+            self.refresh_wear()
+        elif float(np.max(self.params.wear_hours - self._wear_seen)) >= WEAR_REFRESH:
+            self.refresh_wear()
         self._set_ctrl(grid, jitter=True)
 
     def relax(self) -> None:
         """Servos off: the HSAs spring back toward their rest shape and hold it only softly."""
         self._relaxed = True
         self._states = np.full((N_LEGS, 4), 0.5)
-        self._update_stiffness()
+        self.refresh_wear()
         self._set_ctrl(self._states, jitter=False)
+
+    def age(self, hours: float) -> None:
+        """Wear every actuator as ``hours`` of typical walking would, without simulating them."""
+        self.params.age(hours)
+        self.refresh_wear()
+        self._set_ctrl(self._states, jitter=False)
+
+    def refresh_wear(self) -> None:
+        """Recompute the worn actuator strengths and leg stiffnesses (after walking or aging)."""
+        self._wear_seen = self.params.wear_hours.copy()
+        self._strength = self.params.effective_strength()
+        stiffness = self.params.effective_stiffness()
+        if self._relaxed:
+            stiffness = stiffness * RELAXED_STIFFNESS
+        ext_kp, tilt_kp = robot_params.EXTENSION_KP, robot_params.TILT_KP
+        kp = np.stack([ext_kp * stiffness, tilt_kp * stiffness, tilt_kp * stiffness], -1)
+        ids = self._act.ravel()
+        self.model.actuator_gainprm[ids, 0] = kp.ravel()
+        self.model.actuator_biasprm[ids, 1] = -kp.ravel()
 
     def _set_ctrl(self, grid: np.ndarray, *, jitter: bool) -> None:
         if jitter and self.noise > 0:
             jitter_sd = SERVO_JITTER_SD * self.noise
             grid = np.clip(grid + jitter_sd * self._noise_rng.standard_normal(grid.shape), 0, 1)
-        targets = hsa.joint_targets(grid, self.params.effective_strength(), self.params.mount_yaw)
+        targets = hsa.joint_targets(grid, self._strength, self.params.mount_yaw)
         targets[:, 0] += self.params.rest_length
         self.data.ctrl[self._act.ravel()] = targets.ravel()
-
-    def _update_stiffness(self) -> None:
-        stiffness = self.params.effective_stiffness()
-        if self._relaxed:
-            stiffness = stiffness * RELAXED_STIFFNESS
-        kp = np.stack([EXTENSION_KP * stiffness, TILT_KP * stiffness, TILT_KP * stiffness], -1)
-        ids = self._act.ravel()
-        self.model.actuator_gainprm[ids, 0] = kp.ravel()
-        self.model.actuator_biasprm[ids, 1] = -kp.ravel()
 
     @property
     def states(self) -> np.ndarray:
@@ -214,11 +231,11 @@ class SimWorld:
         return self._states.ravel().copy()
 
     # --- environment ----------------------------------------------------------------------
-    def _update_environment(self) -> None:
+    def _update_environment(self, duration: float) -> None:
         friction = self.params.foot_friction
         if self.noise > 0:
             feet = self.data.geom_xpos[self._feet]
-            decay = math.exp(-CHUNK / FRICTION_DRIFT_TAU)
+            decay = math.exp(-duration / FRICTION_DRIFT_TAU)
             kick = math.sqrt(1.0 - decay * decay)
             self._drift = decay * self._drift + kick * self._noise_rng.standard_normal(N_LEGS)
             variation = FRICTION_FIELD_SD * self._field(feet[:, 0], feet[:, 1])
@@ -271,6 +288,6 @@ class SimWorld:
         _, _, theta = self.pose()
         self._states = np.full((N_LEGS, 4), 0.5)
         self._relaxed = False
-        self._update_stiffness()
+        self.refresh_wear()
         self._set_ctrl(self._states, jitter=False)
         self.place(self.config.workspace.center, 0.0 if reset_heading else theta)
