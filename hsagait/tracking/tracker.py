@@ -18,6 +18,7 @@ check.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -37,6 +38,7 @@ ORIGIN_JUMP_PX = 2.0  # a corner moving this far means the camera (or the origin
 MAX_FIT_RESIDUAL = 0.002  # m; a robot tag whose corners fit its square worse is refused
 SHARP_EDGE = 35.0  # grey levels per pixel; in-focus tag edges are steeper than this
 MAX_BLUR_PX = 1.1  # Gaussian sigma of the tag edges beyond which a frame is refused
+ACQUIRE_DECIMATE = 2.0  # decimation of the whole-frame search for lost tags
 ALL_FAMILIES = ("tag36h11", "tag25h9", "tag16h5", "tagStandard41h12", "tagCircle21h7")
 
 
@@ -116,6 +118,13 @@ class Tracker:
         self.tags = config.tags
         self.model = CameraModel.from_config(config.camera)
         self.detector = TagDetector(config.tags)
+        # The whole-frame search for lost tags runs decimated (much faster on noisy frames).
+        coarse = max(config.tags.decimate, ACQUIRE_DECIMATE)
+        self.finder = (
+            self.detector
+            if coarse == config.tags.decimate
+            else TagDetector(dataclasses.replace(config.tags, decimate=coarse))
+        )
         self.ids = {"origin": self.tags.origin_id, "robot": self.tags.robot_id}
         self._origin = _OriginAverage(self.model, self.tags.origin_size, config.camera.tilt)
         self._robot_model = tag_corners(self.tags.robot_size)
@@ -146,13 +155,24 @@ class Tracker:
                     found[role] = s
                     seen.append(s)
         if len(found) < 2:
+            # Search the whole frame coarsely (decimated: fast), then detect each tag found
+            # again at full resolution in a window around it.
             self.full_frame_detections += 1
-            seen = self.detector.detect(image)
+            seen = self.finder.detect(image)
             found = {}
             for s in seen:
                 for role, tag_id in self.ids.items():
                     if s.tag_id == tag_id:
                         found[role] = s
+            for role, coarse in list(found.items()):
+                if self.finder is self.detector:
+                    break
+                precise = [
+                    s
+                    for s in self.detector.detect(image, self._window(coarse, image.shape))
+                    if s.tag_id == coarse.tag_id
+                ]
+                found[role] = precise[0] if precise else coarse
         self._last = dict(found)
         return found, seen
 
@@ -291,7 +311,7 @@ class TrackedPoseSource:
             missed += 1
             if missing_since is None:
                 missing_since = frame.t
-            if frame.t - missing_since >= tags.lost_tag_timeout:
+            if frame.t - missing_since >= tags.lost_tag_timeout - 1e-6:
                 raise TagNotVisible(
                     self._lost_message(result, frame, frame.t - missing_since, missed)
                 )

@@ -44,7 +44,7 @@ class FakeCapture:
         self.released = threading.Event()
         self.requested: dict[int, float] = {}
 
-    def isOpened(self) -> bool:  # noqa: N802 - OpenCV's name
+    def isOpened(self) -> bool:  # OpenCV spells it so
         return self.opened
 
     def set(self, prop: int, value: float) -> bool:
@@ -115,7 +115,9 @@ def test_no_camera_lists_the_cameras_found(monkeypatch, camera) -> None:  # type
 
 def test_camera_that_ignores_the_requested_size(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
     made = patch_capture(monkeypatch, size=(640, 480))
-    with pytest.raises(TrackingError, match=r"ignores the requested size: it delivers 640x480.*1280x720"):
+    with pytest.raises(
+        TrackingError, match=r"ignores the requested size: it delivers 640x480.*1280x720"
+    ):
         CameraSource(camera, device=0)
     assert made[0].released.is_set()
 
@@ -131,7 +133,9 @@ def test_stale_frame_is_refused(monkeypatch, camera) -> None:  # type: ignore[no
     source = CameraSource(camera, device=0)
     try:
         time.sleep(0.3)  # the camera stalled after its third frame
-        with pytest.raises(TrackingError, match=r"stale frame refused: newest frame is 0\.\d+ s old"):
+        with pytest.raises(
+            TrackingError, match=r"stale frame refused: newest frame is 0\.\d+ s old"
+        ):
             source.read()
         with pytest.raises(TrackingError, match=r"stale frame refused"):
             source.read()  # a stale frame is never handed out, however often one asks
