@@ -1,0 +1,164 @@
+"""The device tools through Typer's test runner, against the virtual device."""
+
+from __future__ import annotations
+
+import re
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from hsagait.cli.app import app
+from hsagait.hardware import ports
+from hsagait.hardware.ports import PortInfo
+
+runner = CliRunner()
+
+
+@pytest.fixture(autouse=True)
+def _clean_cwd(tmp_path, monkeypatch):
+    """Run each command in an empty folder: no developer's ./hsagait.yaml leaks in."""
+    monkeypatch.chdir(tmp_path)
+
+
+def run(*args: str, input: str | None = None):
+    return runner.invoke(app, list(args), input=input)
+
+
+def test_ports_marks_teensys(monkeypatch):
+    monkeypatch.setattr(
+        ports,
+        "list_ports",
+        lambda: [
+            PortInfo("/dev/ttyACM0", "USB Serial", 0x16C0, 0x0483, "9876", "Teensyduino"),
+            PortInfo("/dev/ttyS0", "n/a", None, None, None, None),
+        ],
+    )
+    result = run("ports")
+    assert result.exit_code == 0, result.output
+    rows = {ln.split()[1]: ln for ln in result.stdout.splitlines() if "/dev/" in ln}
+    assert "16c0:0483" in rows["/dev/ttyACM0"] and "yes" in rows["/dev/ttyACM0"]
+    assert "yes" not in rows["/dev/ttyS0"]
+    monkeypatch.setattr(ports, "list_ports", lambda: [])
+    assert "no serial ports found" in run("ports").stdout
+
+
+def test_servo_set_holds_then_parks(device):
+    result = run("servo", "set", "3", "0.75", "--hold", "0.1", "--port", device.port)
+    assert result.exit_code == 0, result.output
+    assert "channel 3 = servo 3 (leg A, actuator 3): state 0.75 -> 2041 µs" in result.stdout
+    assert "servos parked (neutral)" in result.stdout
+    held = [o.pulses[3] for o in device.outputs() if o.pulses[3] is not None]
+    assert held[0] == pytest.approx(2041, abs=3)  # 1611 + 0.8 * 0.5 * 1075
+    assert device.current_outputs() == pytest.approx([1610.4] * 16, abs=0.5)
+
+
+def test_servo_neutral_and_relax(device):
+    result = run("servo", "neutral", "-p", device.port)
+    assert result.exit_code == 0 and "at neutral" in result.stdout
+    assert device.current_outputs() == pytest.approx([1610.4] * 16, abs=0.5)
+    result = run("servo", "relax", "-p", device.port)
+    assert result.exit_code == 0 and "relaxed" in result.stdout
+    assert all(v is None for v in device.current_outputs())
+
+
+def test_servo_primitive_shows_one_leg(device):
+    result = run("servo", "primitive", "B", "extend", "--hold", "0", "-p", device.port)
+    assert result.exit_code == 0, result.output
+    shown = [o for o in device.outputs() if (o.pulses[4] or 0) > 2000]
+    assert shown, result.output
+    pulses = shown[0].pulses
+    assert pulses[4] == pytest.approx(2471, abs=3) and pulses[5] == pytest.approx(752, abs=5)
+    assert pulses[0] == pytest.approx(1610.4, abs=0.5)  # other legs at neutral
+    assert re.search(r"│\s+4 │\s+4 │\s+1 │\s+2471 │", result.stdout)
+
+
+def test_servo_status(device):
+    result = run("servo", "status", "-p", device.port)
+    assert result.exit_code == 0, result.output
+    assert "hsagait-servo 0.1.0" in result.stdout and "1000 ms, then neutral" in result.stdout
+
+
+def test_jog_saves_calibration_into_the_user_config(device, tmp_path):
+    user = tmp_path / "hsagait.yaml"
+    user.write_text("step_delay: 0.25\nservos:\n  2: {direction: -1}\n")
+    keys = "aaaaa1" + "dddd2" + "DDDDD3" + "s"  # min 1561, centre 1601, max 1851
+    result = run("servo", "jog", "5", "-p", device.port, input=keys)
+    assert result.exit_code == 0, result.output
+    assert "saved servos.5: pulse_us [1561, 1601, 1851], direction +1" in result.stdout
+    saved = yaml.safe_load(user.read_text())
+    assert saved["step_delay"] == 0.25 and saved["servos"][2] == {"direction": -1}
+    assert saved["servos"][5] == {"pulse_us": [1561, 1601, 1851], "direction": 1}
+    jogged = [o.pulses[5] for o in device.outputs() if o.pulses[5] is not None]
+    assert min(jogged) == pytest.approx(1561, abs=5) and max(jogged) == pytest.approx(1851, abs=5)
+    # The saved calibration is what the next command uses.
+    result = run("servo", "set", "5", "0.5", "--hold", "0", "-p", device.port)
+    assert "state 0.5 -> 1601 µs" in result.stdout
+
+
+def test_jog_refuses_bad_marks_and_quits_without_saving(device, tmp_path):
+    result = run("servo", "jog", "5", "-p", device.port, input="D" * 30 + "1sq")
+    assert result.exit_code == 0, result.output
+    assert "not saved: min 3111" not in result.stdout  # clamped to the hard limit of 2800
+    assert "not saved: min 2800 < centre 1611 < max 2686 µs must hold" in result.stdout
+    assert "quit without saving" in result.stdout
+    assert not (tmp_path / "hsagait.yaml").exists()
+
+
+def test_doctor_all_good(device):
+    result = run("doctor", "--no-camera", "-p", device.port)
+    assert result.exit_code == 0, result.output
+    assert "ok   firmware: hsagait-servo 0.1.0, protocol 1" in result.stdout
+    assert "all checks passed" in result.stdout
+    assert all(v is None for v in device.current_outputs())  # the doctor moves nothing
+
+
+def test_doctor_reports_each_problem_with_its_fix(make_device, tmp_path):
+    dev = make_device(no_pca=True)
+    result = run("doctor", "--no-camera", "-p", dev.port)
+    assert result.exit_code == 1
+    assert re.search(r"FAIL servo link: the PCA9685 does not answer on I2C .*SDA", result.stdout)
+    dev = make_device(protocol_version=3)
+    result = run("doctor", "--no-camera", "-p", dev.port)
+    assert "FAIL firmware: hsagait-servo 0.1.0 speaks protocol 3" in result.stdout
+    assert "flash the firmware in firmware/" in result.stdout
+    result = run("doctor", "--no-camera", "-p", "/dev/ttyNOPE3")
+    assert "FAIL port: serial port /dev/ttyNOPE3 does not exist" in result.stdout
+    assert "1 problem(s) found" in result.stdout
+
+
+def test_doctor_checks_camera_and_both_tags(device, tmp_path):
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for i in range(3):
+        cv2.imwrite(str(frames / f"f{i}.png"), np.full((360, 640), 200, np.uint8))
+    (tmp_path / "hsagait.yaml").write_text(f"camera: {{device: {frames}}}\n")
+    result = run("doctor", "-p", device.port)
+    assert result.exit_code == 1, result.output
+    assert "ok   camera:" in result.stdout
+    assert re.search(
+        r"FAIL origin tag: id 0 \(tag36h11\) not seen: put the origin tag", result.stdout
+    )
+    assert re.search(r"FAIL robot tag: id 1 \(tag36h11\) not seen: put the robot", result.stdout)
+    assert "2 problem(s) found" in result.stdout
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [
+        (("servo", "set", "16", "0.5"), r"CHANNEL: value 16 is outside 0-15"),
+        (("servo", "set", "0", "1.5"), r"STATE: value 1.5 is outside \[0, 1\]"),
+        (("servo", "primitive", "E", "extend"), r"unknown leg 'E'"),
+        (("servo", "primitive", "A", "extnd"), r"did you mean 'extend'"),
+        (("servo", "jog", "0", "--step", "0"), r"--step: value 0 is outside 1-200"),
+        (("servo", "neutral", "--port", "/dev/ttyNOPE1"), r"/dev/ttyNOPE1 does not exist"),
+    ],
+)
+def test_bad_input_gives_one_line(args, pattern):
+    result = run(*args)
+    assert result.exit_code == 1, result.output
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    assert re.search(pattern, lines[0]), lines[0]
