@@ -40,8 +40,9 @@ def run_one(config, path, library, hours: float, mode: str):  # type: ignore[no-
         rig.extras["world"].place(path[0], heading)
         t0 = time.perf_counter()
         try:
-            if mode == "open":
-                result = trace_open_loop(rig, path, library)
+            if mode in ("open", "primary"):
+                plan = "model" if mode == "open" else "primary"
+                result = trace_open_loop(rig, path, library, plan=plan)
             else:
                 result = trace_closed_loop(rig, path, library, lookahead=mode == "closed")
         except TraceStopped as stop:
@@ -82,11 +83,11 @@ def main() -> None:
     rows = []
     for label, hours in (("fresh", 0.0), (f"worn {args.hours:g} h", args.hours)):
         logs: list[tuple[str, PoseLog]] = []
-        for mode in ("closed", "paper", "open"):
+        for mode in ("closed", "paper", "open", "primary"):
             result, wall = run_one(config, path, library, hours, mode)
             s = result.summary
             name = {"closed": "closed loop", "paper": "closed, no lookahead"}.get(mode, s.mode)
-            if mode != "paper":
+            if mode in ("closed", "open"):
                 logs.append((s.mode, result.log))
             rows.append(
                 (

@@ -12,7 +12,7 @@ from hsagait.errors import RigError, TraceError
 from hsagait.rig import Rig
 from hsagait.trace import TraceResult, TraceStopped, load_library
 from hsagait.trace.library import GAIT_NAMES
-from hsagait.trace.openloop import OPEN_LOOP_GAITS, require_velocities, trace_open_loop
+from hsagait.trace.openloop import PLANS, PRIMARY_GAITS, require_velocities, trace_open_loop
 from hsagait.trace.paths import (
     DEFAULT_LETTER_HEIGHT,
     Polyline,
@@ -44,6 +44,12 @@ TOLERANCE_OPTION = typer.Option(
 )
 CHECK_OPTION = typer.Option(
     None, "--check-every", help="Gait cycles between drift checks (default: config, 4)."
+)
+PLAN_OPTION = typer.Option(
+    "model",
+    "--plan",
+    help="Open loop only. model: the scheduler run on the stored mean velocities (drift "
+    "included), played blind; primary: primary gaits only, drift ignored.",
 )
 LOOKAHEAD_OPTION = typer.Option(
     True,
@@ -90,6 +96,7 @@ def _run(
     shape: Polyline,
     placement: str,
     open_loop: bool,
+    plan: str,
     gaits: Path,
     log: Path | None,
     plot: Path | None,
@@ -104,9 +111,12 @@ def _run(
     _check_options(tolerance, check_every)
     check_placement(placement)
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
-    library = load_library(gaits, config, OPEN_LOOP_GAITS if open_loop else GAIT_NAMES)
+    if plan not in PLANS:
+        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'model' or 'primary'")
+    needed = PRIMARY_GAITS if open_loop and plan == "primary" else GAIT_NAMES
+    library = load_library(gaits, config, needed)
     if open_loop:
-        require_velocities(library)
+        require_velocities(library, needed)
     stem = f"trace-{label}{'-open' if open_loop else ''}"
     log_path = log if log is not None else Path(f"{stem}.csv")
     plot_path = plot if plot is not None else Path(f"{stem}.png")
@@ -129,7 +139,17 @@ def _run(
         )
         try:
             if open_loop:
-                result = trace_open_loop(rig, path, library, log_path=log_path, observer=say)
+                result = trace_open_loop(
+                    rig,
+                    path,
+                    library,
+                    plan=plan,
+                    tolerance=tolerance,
+                    check_every=check_every,
+                    lookahead=lookahead,
+                    log_path=log_path,
+                    observer=say,
+                )
             else:
                 result = trace_closed_loop(
                     rig,
@@ -172,6 +192,7 @@ def letter_cmd(
     ),
     placement: str = _place_option("center"),
     open_loop: bool = OPEN_LOOP_OPTION,
+    plan: str = PLAN_OPTION,
     gaits: Path = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,
@@ -191,6 +212,7 @@ def letter_cmd(
         shape=shape,
         placement=placement,
         open_loop=open_loop,
+        plan=plan,
         gaits=gaits,
         log=log,
         plot=plot,
@@ -210,6 +232,7 @@ def path_cmd(
     file: Path = typer.Argument(..., help="Polyline: CSV (x,y per line, m) or YAML (points:)."),
     placement: str = _place_option("table"),
     open_loop: bool = OPEN_LOOP_OPTION,
+    plan: str = PLAN_OPTION,
     gaits: Path = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,
@@ -229,6 +252,7 @@ def path_cmd(
         shape=shape,
         placement=placement,
         open_loop=open_loop,
+        plan=plan,
         gaits=gaits,
         log=log,
         plot=plot,

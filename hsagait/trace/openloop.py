@@ -1,10 +1,16 @@
-"""Open-loop tracing: a gait sequence computed from the stored mean velocities, played without
-feedback. The pose is still read (every ``check_every`` cycles) to log the track, and the
-safety stops still apply, but no reading changes what is played.
+"""Open-loop tracing: a gait sequence computed from the stored mean velocities, then played
+without feedback. The pose is still read (every ``check_every`` cycles) to log the track, and
+the safety stops still apply, but no reading changes what is played.
 
-Each segment's primary gait runs ``round(amount / rate)`` cycles, where ``amount`` is the
-segment's length (m) or turn (rad) and ``rate`` the gait's stored mean motion per cycle along
-its own axis. The plan is made from the first pose reading and the path alone.
+Two plans, both made from the first pose reading, the path and the stored velocities alone:
+
+- ``model`` (default): the closed-loop scheduler run against a model robot that moves by each
+  gait's stored mean velocity (x, y, theta per cycle, drift included). The sequence it
+  produces — primary gaits plus the corrections the model predicts — is then played blind.
+  It cancels the drift the stored velocities know about, and nothing else.
+- ``primary``: each segment's primary gait for ``round(amount / rate)`` cycles (``amount`` the
+  segment's length or turn, ``rate`` the stored motion per cycle along the gait's own axis);
+  drift is ignored.
 """
 
 from __future__ import annotations
@@ -14,24 +20,27 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from hsagait.errors import TraceError
-from hsagait.rig import Rig
+from hsagait.rig import Pose, Rig, wrap_angle
 from hsagait.trace.driver import Driver, Observer, TraceResult
-from hsagait.trace.library import GAIT_AXES, GaitLibrary
+from hsagait.trace.library import GAIT_AXES, GAIT_NAMES, GaitLibrary
 from hsagait.trace.log import PRIMARY, START, PoseLog
 from hsagait.trace.paths import Polyline
+from hsagait.trace.scheduler import ClosedLoop
 from hsagait.trace.segments import ROTATE, Segment, decompose
 
-OPEN_LOOP_GAITS = ("forward", "backward", "turn-left", "turn-right")
+PLANS = ("model", "primary")
+PRIMARY_GAITS = ("forward", "backward", "turn-left", "turn-right")
+OPEN_LOOP_GAITS = GAIT_NAMES  # the model plan may schedule any of the six
 
 
 @dataclass(frozen=True)
 class PlannedMove:
-    """``cycles`` cycles of ``gait`` for segment ``segment``, expected to move ``amount``."""
+    """``cycles`` cycles of ``gait`` for segment ``segment`` (event primary or correction)."""
 
     segment: int
     gait: str
     cycles: int
-    amount: float
+    event: str = PRIMARY
 
 
 def require_velocities(library: GaitLibrary, names: tuple[str, ...] = OPEN_LOOP_GAITS) -> None:
@@ -49,27 +58,116 @@ def _no_velocity(library: GaitLibrary, name: str) -> TraceError:
     )
 
 
-def plan_open_loop(segments: list[Segment], library: GaitLibrary) -> list[PlannedMove]:
-    """The gait sequence for ``segments`` from the library's stored mean velocities."""
+def _rate(library: GaitLibrary, name: str) -> float:
+    """Stored motion per cycle along the gait's own axis, refused unless it moves that way."""
+    gait = library[name]
+    if gait.velocity is None:
+        raise _no_velocity(library, name)
+    axis, sign = GAIT_AXES[name]
+    rate = gait.velocity.mean[axis] * sign
+    if not rate > 0:
+        raise TraceError(
+            f"gait '{name}': stored mean velocity {gait.velocity.mean[axis]:+.4g} per cycle "
+            f"along {('x', 'y', 'theta')[axis]} does not move it {name}; re-measure it "
+            "with `hsagait measure` or re-learn it"
+        )
+    return rate
+
+
+def plan_primary(segments: list[Segment], library: GaitLibrary) -> list[PlannedMove]:
+    """Primary gaits only, each for the cycles its stored rate says the segment needs."""
     moves: list[PlannedMove] = []
     for index, seg in enumerate(segments):
         name = seg.primary_gait
-        gait = library[name]
-        if gait.velocity is None:
-            raise _no_velocity(library, name)
-        axis, sign = GAIT_AXES[name]
-        rate = gait.velocity.mean[axis] * sign
-        if not rate > 0:
-            raise TraceError(
-                f"gait '{name}': stored mean velocity {gait.velocity.mean[axis]:+.4g} per cycle "
-                f"along {('x', 'y', 'theta')[axis]} does not move it {name}; re-measure it "
-                "with `hsagait measure` or re-learn it"
-            )
         amount = abs(seg.turn) if seg.kind == ROTATE else seg.length
-        cycles = math.floor(amount / rate + 0.5)
+        cycles = math.floor(amount / _rate(library, name) + 0.5)
         if cycles > 0:
-            moves.append(PlannedMove(index, name, cycles, amount))
+            moves.append(PlannedMove(index, name, cycles))
     return moves
+
+
+class ModelDriver:
+    """Stands in for the rig while planning: a gait cycle moves the model pose by the gait's
+    stored mean velocity (body frame); every move is recorded as the plan."""
+
+    def __init__(self, library: GaitLibrary, start: Pose, segments: list[Segment]) -> None:
+        self.library = library
+        self.pose = start
+        self.segments = segments
+        self.moves: list[PlannedMove] = []
+
+    def say(self, text: str) -> None:
+        """The model has nothing to report."""
+
+    def play(self, gait_name: str, cycles: int, event: str, segment: int) -> Pose:
+        gait = self.library[gait_name]
+        if gait.velocity is None:
+            raise _no_velocity(self.library, gait_name)
+        vx, vy, vth = gait.velocity.mean
+        x, y, theta = self.pose.x, self.pose.y, self.pose.theta
+        for _ in range(cycles):
+            c, s = math.cos(theta), math.sin(theta)
+            x, y, theta = x + c * vx - s * vy, y + s * vx + c * vy, theta + vth
+        cycle_time = len(gait.steps) * self.library.delay(gait_name)
+        self.pose = Pose(x, y, wrap_angle(theta), self.pose.t + cycles * cycle_time)
+        last = self.moves[-1] if self.moves else None
+        if last and (last.segment, last.gait, last.event) == (segment, gait_name, event):
+            self.moves[-1] = PlannedMove(segment, gait_name, last.cycles + cycles, event)
+        else:
+            self.moves.append(PlannedMove(segment, gait_name, cycles, event))
+        return self.pose
+
+
+def plan_model(
+    segments: list[Segment],
+    library: GaitLibrary,
+    start: Pose,
+    *,
+    tolerance: tuple[float, float, float],
+    check_every: int,
+    lookahead: bool = True,
+) -> list[PlannedMove]:
+    """The closed-loop scheduler's sequence on a robot that moves exactly as stored."""
+    require_velocities(library)
+    for seg in segments:
+        _rate(library, seg.primary_gait)
+    model = ModelDriver(library, start, segments)
+    loop = ClosedLoop(model, tolerance, check_every, lookahead=lookahead)  # type: ignore[arg-type]
+    pose = start
+    try:
+        for index, seg in enumerate(segments):
+            pose = loop.run_segment(index, seg, pose)
+    except TraceError as exc:
+        raise TraceError(f"open-loop plan from the stored velocities failed: {exc}") from None
+    return model.moves
+
+
+def plan_open_loop(
+    segments: list[Segment],
+    library: GaitLibrary,
+    start: Pose | None = None,
+    *,
+    plan: str = "model",
+    tolerance: tuple[float, float, float] = (0.05, 0.05, 0.05),
+    check_every: int = 4,
+    lookahead: bool = True,
+) -> list[PlannedMove]:
+    """The gait sequence for ``segments`` from the library's stored mean velocities."""
+    if plan == "primary":
+        return plan_primary(segments, library)
+    if plan != "model":
+        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'model' or 'primary'")
+    if start is None:
+        seg = segments[0]
+        start = Pose(seg.start[0], seg.start[1], seg.heading_from, 0.0)
+    return plan_model(
+        segments,
+        library,
+        start,
+        tolerance=tolerance,
+        check_every=check_every,
+        lookahead=lookahead,
+    )
 
 
 def trace_open_loop(
@@ -77,21 +175,35 @@ def trace_open_loop(
     path: Polyline,
     library: GaitLibrary,
     *,
-    log_every: int | None = None,
+    plan: str = "model",
+    tolerance: tuple[float, float, float] | None = None,
+    check_every: int | None = None,
+    lookahead: bool = True,
     log_path: Path | None = None,
     observer: Observer | None = None,
 ) -> TraceResult:
-    """Trace ``path`` open loop; log the pose every ``log_every`` cycles (default
-    ``trace.check_every``). Raises TraceStopped (log saved) on a safety stop."""
-    every = log_every if log_every is not None else rig.config.trace.check_every
+    """Trace ``path`` open loop; the pose is logged every ``check_every`` cycles (default
+    ``trace.check_every``), which is also the planner's check interval, and ``tolerance``
+    the planner's. Raises TraceStopped (log saved) on a safety stop."""
+    every = check_every if check_every is not None else rig.config.trace.check_every
     if every < 1:
-        raise TraceError(f"log every: value {every} must be a whole number >= 1")
-    log = PoseLog(path=path, mode="open loop")
+        raise TraceError(f"check every: value {every} must be a whole number >= 1")
+    if plan not in PLANS:
+        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'model' or 'primary'")
+    log = PoseLog(path=path, mode="open loop" if plan == "model" else "open loop, primary only")
     driver = Driver(rig, library, log, observer=observer)
     with driver.session(log_path):
         pose = driver.read_pose()
         driver.segments = decompose(path, (pose.x, pose.y), pose.theta)
-        moves = plan_open_loop(driver.segments, library)
+        moves = plan_open_loop(
+            driver.segments,
+            library,
+            pose,
+            plan=plan,
+            tolerance=tolerance if tolerance is not None else rig.config.trace.tolerance,
+            check_every=every,
+            lookahead=lookahead,
+        )
         driver.record(pose, START, 0)
         for move in moves:
             seg = driver.segments[move.segment]
@@ -102,6 +214,6 @@ def trace_open_loop(
             left = move.cycles
             while left > 0:
                 n = min(every, left)
-                driver.play(move.gait, n, PRIMARY, move.segment)
+                driver.play(move.gait, n, move.event, move.segment)
                 left -= n
     return driver.result(log_path)

@@ -58,7 +58,7 @@ def plot_trace(
 ) -> None:
     """Target path, each run's actual path (approach dotted), start, end and corrections."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.4, 6.4))
+    fig, ax = plt.subplots(figsize=(8.6, 6.4))
     try:
         target = runs[0][1].path
         tx, ty = zip(*target, strict=True)
@@ -116,7 +116,7 @@ def plot_trace(
         ax.set_ylabel("y (m, table frame)")
         if title:
             ax.set_title(title, fontsize=10)
-        ax.legend(fontsize=8, loc="best")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
         ax.grid(alpha=0.3)
         fig.tight_layout()
         _save(fig, path)

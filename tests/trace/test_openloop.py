@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pytest
@@ -20,31 +19,58 @@ def test_plan_from_stored_velocities(tmp_path: Path, config: RobotConfig):
     library = load_library(write_library(tmp_path, stored), config)
     # 0.2 m forward, a 90 degree left turn, 0.1 m forward.
     segments = decompose(((0.0, 0.0), (0.2, 0.0), (0.2, 0.1)), (0.0, 0.0), 0.0)
-    moves = plan_open_loop(segments, library)
+    moves = plan_open_loop(segments, library, plan="primary")
     assert [(m.gait, m.cycles) for m in moves] == [
         ("forward", 50),  # 0.2 / 0.004
         ("turn-left", 16),  # (pi / 2) / 0.1 = 15.7
         ("forward", 25),  # 0.1 / 0.004
     ]
-    assert moves[1].amount == pytest.approx(math.pi / 2)
+    assert {m.event for m in moves} == {"primary"}
+
+
+def test_model_plan_includes_the_corrections_the_stored_drift_predicts(
+    tmp_path: Path, config: RobotConfig
+):
+    # Stored: forward drifts left 0.4 mm and turns 0.004 rad per cycle.
+    stored = {"forward": (0.002, 0.0004, 0.004)}
+    library = load_library(write_library(tmp_path, stored), config)
+    path = ((0.0, 0.0), (0.25, 0.0))
+    segments = decompose(path, (0.0, 0.0), 0.0)
+    moves = plan_open_loop(segments, library, Pose(0.0, 0.0, 0.0, 0.0))
+    gaits = {m.gait for m in moves if m.event == "correction"}
+    assert gaits == {"right", "turn-right"}
+    assert sum(m.cycles for m in moves if m.gait == "forward") == pytest.approx(125, abs=3)
+    # On a robot that moves exactly as stored, the blind plan tracks like the closed loop.
+    rig, motion = fake_rig(config, dict(CLEAN, forward=stored["forward"]))
+    result = trace_open_loop(rig, path, library)
+    assert result.summary.max_cross_track <= 0.05
+    assert result.summary.final_error <= 0.01
+    played = [m.gait for m in moves for _ in range(m.cycles)]
+    assert motion.played == played
 
 
 def test_plan_refuses_a_gait_with_no_stored_velocity(tmp_path: Path, config: RobotConfig):
     library = load_library(write_library(tmp_path, {"backward": None}), config)
     segments = decompose(((0.0, 0.0), (-0.1, 0.0)), (0.0, 0.0), 0.0)
     with pytest.raises(TraceError) as info:
-        plan_open_loop(segments, library)
+        plan_open_loop(segments, library, plan="primary")
     message = str(info.value)
     assert "gait 'backward'" in message and "no stored velocity" in message
     assert "hsagait measure" in message
-    # A path that does not need the gait plans fine.
-    plan_open_loop(decompose(((0.0, 0.0), (0.1, 0.0)), (0.0, 0.0), 0.0), library)
+    # The primary-only plan of a path that does not need the gait is fine; the model plan,
+    # which may schedule any gait, is not.
+    forward_only = decompose(((0.0, 0.0), (0.1, 0.0)), (0.0, 0.0), 0.0)
+    plan_open_loop(forward_only, library, plan="primary")
+    with pytest.raises(TraceError, match="gait 'backward'"):
+        plan_open_loop(forward_only, library)
 
 
 def test_plan_refuses_a_velocity_of_the_wrong_sign(tmp_path: Path, config: RobotConfig):
     library = load_library(write_library(tmp_path, {"forward": (-0.001, 0.0, 0.0)}), config)
-    with pytest.raises(TraceError, match="does not move it forward"):
-        plan_open_loop(decompose(((0.0, 0.0), (0.1, 0.0)), (0.0, 0.0), 0.0), library)
+    segments = decompose(((0.0, 0.0), (0.1, 0.0)), (0.0, 0.0), 0.0)
+    for plan in ("model", "primary"):
+        with pytest.raises(TraceError, match="does not move it forward"):
+            plan_open_loop(segments, library, plan=plan)
 
 
 def test_open_loop_plays_the_plan_without_feedback(tmp_path: Path, config: RobotConfig):
@@ -52,7 +78,7 @@ def test_open_loop_plays_the_plan_without_feedback(tmp_path: Path, config: Robot
     # The real forward gait drifts left; open loop plays the planned 75 cycles regardless.
     motions = dict(CLEAN, forward=(0.002, 0.0004, 0.0))
     rig, motion = fake_rig(config, motions)
-    result = trace_open_loop(rig, ((0.0, 0.0), (0.15, 0.0)), library, log_every=5)
+    result = trace_open_loop(rig, ((0.0, 0.0), (0.15, 0.0)), library, check_every=5)
     assert motion.played == ["forward"] * 75
     assert result.summary.corrections == 0
     end = result.log.rows[-1].pose
