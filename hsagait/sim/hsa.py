@@ -21,8 +21,8 @@ HANDEDNESS = np.array([1.0, -1.0, 1.0, -1.0])
 # An HSA driven to contract shortens less than it lengthens when driven to extend.
 CONTRACTION_GAIN = 0.7
 # Full-stroke leg extension (m) and tilt (rad) of a nominal leg (stroke 1 on every actuator).
-EXTENSION_STROKE = 0.004
-TILT_STROKE = 0.05
+EXTENSION_STROKE = 0.005
+TILT_STROKE = 0.035
 
 
 def actuator_lengths(states: np.ndarray, strength: np.ndarray) -> np.ndarray:

@@ -120,23 +120,8 @@ class SimWorld:
         self._body = m.body("body").id
         self._feet = np.array([m.geom(f"foot_{leg}").id for leg in "ABCD"])
         self._root_q = m.jnt_qposadr[m.joint("root").id]
-        self._root_v = m.jnt_dofadr[m.joint("root").id]
         self._act = np.array(
             [[m.actuator(f"{leg}_{j}").id for j in ("ext", "pitch", "roll")] for leg in "ABCD"]
-        )
-        self._leg_q = np.array(
-            [
-                m.jnt_qposadr[m.joint(f"{leg}_{j}").id]
-                for leg in "ABCD"
-                for j in ("pitch", "roll", "ext")
-            ]
-        )
-        self._leg_v = np.array(
-            [
-                m.jnt_dofadr[m.joint(f"{leg}_{j}").id]
-                for leg in "ABCD"
-                for j in ("pitch", "roll", "ext")
-            ]
         )
         self._states = np.full((N_LEGS, 4), 0.5)
         self._relaxed = False
@@ -268,17 +253,20 @@ class SimWorld:
         return float(self.data.xmat[self._body][8])
 
     def place(self, xy: tuple[float, float], theta: float) -> None:
-        """Set the robot down at ``xy`` with heading ``theta``, legs as commanded; let it settle."""
-        q, v = self.data.qpos, self.data.qvel
+        """Set the robot down at ``xy`` with heading ``theta``, legs as commanded; let it settle.
+
+        The physics state is reset completely (solver warm start included), so placing the
+        robot twice at the same spot with the same commands and ``noise: 0`` replays exactly.
+        """
+        ctrl = self.data.ctrl.copy()
+        mujoco.mj_resetData(self.model, self.data)
+        q = self.data.qpos
         r = self._root_q
         q[r : r + 3] = (xy[0], xy[1], 0.08)
         q[r + 3 : r + 7] = (math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2))
-        v[self._root_v : self._root_v + 6] = 0.0
-        q[self._leg_q] = 0.0
-        v[self._leg_v] = 0.0
+        self.data.ctrl[:] = ctrl
         ids = self._act.ravel()
-        self.data.act[self.model.actuator_actadr[ids]] = self.data.ctrl[ids]
-        self.data.xfrc_applied[:] = 0.0
+        self.data.act[self.model.actuator_actadr[ids]] = ctrl[ids]
         mujoco.mj_forward(self.model, self.data)
         self.advance_to(self.time + SETTLE_TIME, pace=False)
         self._wall_anchor = None
