@@ -51,7 +51,9 @@ class LogRow:
 
 @dataclass(frozen=True)
 class Summary:
-    """Figures of one trace. Errors are over the path's own segments (not the approach)."""
+    """Figures of one trace, over the path's own segments: the approach from where the robot
+    stood to the path's first point counts only in ``approach_duration``. Duration is on the
+    rig's clock (simulated seconds on the simulator)."""
 
     mode: str
     rms_cross_track: float
@@ -63,6 +65,7 @@ class Summary:
     primary_cycles: int
     samples: int
     stopped: str | None = None
+    approach_duration: float = 0.0
 
     def lines(self) -> list[str]:
         out = [
@@ -70,7 +73,12 @@ class Summary:
             f"cross-track error: RMS {1000 * self.rms_cross_track:.1f} mm, "
             f"max {1000 * self.max_cross_track:.1f} mm ({self.samples} poses)",
             f"final position error: {1000 * self.final_error:.1f} mm",
-            f"duration: {self.duration:.1f} s",
+            f"duration: {self.duration:.1f} s"
+            + (
+                f" (plus {self.approach_duration:.1f} s approaching the start)"
+                if self.approach_duration > 0
+                else ""
+            ),
             f"corrective gaits: {self.corrections} "
             f"({self.correction_cycles} cycles; {self.primary_cycles} primary cycles)",
         ]
@@ -106,13 +114,18 @@ class PoseLog:
         return row
 
     def summary(self) -> Summary:
-        errors = [r.cross_track for r in self.rows if r.cross_track is not None]
-        last = self.rows[-1].pose if self.rows else None
+        """Figures of the path proper: the approach (if any) only adds its own duration."""
+        rows = self.rows
+        first_path = next((i for i, r in enumerate(rows) if r.phase == "path"), len(rows))
+        # The path starts where the approach ended (the reading before the first path row).
+        begin = max(first_path - 1, 0)
+        on_path = rows[first_path:]
+        errors = [r.cross_track for r in on_path if r.cross_track is not None]
+        last = rows[-1].pose if rows else None
         final = math.dist((last.x, last.y), self.path[-1]) if last else math.nan
-        times = [r.pose.t for r in self.rows]
         corrections = 0
         previous = None
-        for r in self.rows:
+        for r in on_path:
             # One corrective gait = one run of consecutive readings with the same correction.
             key = (r.segment, r.gait) if r.event == CORRECTION else None
             if key is not None and key != previous:
@@ -125,12 +138,13 @@ class PoseLog:
             else math.nan,
             max_cross_track=max(errors) if errors else math.nan,
             final_error=final,
-            duration=(max(times) - min(times)) if times else 0.0,
+            duration=(rows[-1].pose.t - rows[begin].pose.t) if on_path else 0.0,
             corrections=corrections,
-            correction_cycles=sum(r.cycles for r in self.rows if r.event == CORRECTION),
-            primary_cycles=sum(r.cycles for r in self.rows if r.event == PRIMARY),
+            correction_cycles=sum(r.cycles for r in on_path if r.event == CORRECTION),
+            primary_cycles=sum(r.cycles for r in on_path if r.event == PRIMARY),
             samples=len(errors),
             stopped=self.stopped,
+            approach_duration=(rows[begin].pose.t - rows[0].pose.t) if rows else 0.0,
         )
 
     def to_csv(self) -> str:

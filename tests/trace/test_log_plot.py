@@ -39,9 +39,14 @@ def test_summary_figures():
 def test_approach_rows_do_not_count():
     log = PoseLog(path=((0.0, 0.0), (1.0, 0.0)), mode="open loop")
     log.add(Pose(0.0, 0.5, 0.0, 0.0), START, phase="approach", segment=0)
-    log.add(Pose(0.0, 0.01, 0.0, 1.0), PRIMARY, phase="path", segment=2)
-    assert log.summary().max_cross_track == pytest.approx(0.01)
-    assert log.summary().samples == 1
+    log.add(Pose(0.0, 0.2, 0.0, 5.0), CORRECTION, phase="approach", segment=1, gait="left")
+    log.add(Pose(0.0, 0.0, 0.0, 8.0), PRIMARY, phase="approach", segment=1, cycles=4)
+    log.add(Pose(0.0, 0.01, 0.0, 10.0), PRIMARY, phase="path", segment=2, cycles=4)
+    s = log.summary()
+    assert s.max_cross_track == pytest.approx(0.01)
+    assert s.samples == 1
+    assert (s.corrections, s.primary_cycles) == (0, 4)
+    assert (s.duration, s.approach_duration) == (pytest.approx(2.0), pytest.approx(8.0))
 
 
 def test_log_and_plot_written(tmp_path: Path, config: RobotConfig):
