@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from hsagait.config import RobotConfig
+from hsagait.config import RobotConfig, default_config_path, merge, parse_config
 from hsagait.errors import ConfigError, TrackingError
 from hsagait.tracking.frames import FrameLike
-from hsagait.tracking.geometry import CameraModel, TableFrame
+from hsagait.tracking.geometry import TableFrame
 from hsagait.tracking.tracker import Tracker
 from hsagait.yamlio import atomic_write_text, dump_yaml, read_yaml
 
@@ -173,6 +173,8 @@ def write_calibration(path: Path, result: Calibration) -> dict[str, Any]:
         }
     )
     data["camera"] = camera
+    # Refuse to write a file the config loader would reject.
+    parse_config(merge(read_yaml(default_config_path(), ConfigError), data), str(path))
     atomic_write_text(path, dump_yaml(data))
     return data
 
@@ -196,7 +198,6 @@ class TagReport:
 def check_tags(frames: Iterable[FrameLike], config: RobotConfig) -> TagReport:
     """Run the tracker over ``frames``; measure both tags, the table frame and the tilt."""
     tracker = Tracker(config)
-    model = CameraModel.from_config(config.camera)
     tags = config.tags
     seen = {"origin": 0, "robot": 0}
     others: set[int] = set()
@@ -213,11 +214,11 @@ def check_tags(frames: Iterable[FrameLike], config: RobotConfig) -> TagReport:
                 seen[role] += 1
         others |= {s.tag_id for s in result.sightings} - {tags.origin_id, tags.robot_id}
         if result.origin is not None:
-            origin_pts.append(model.normalize(result.origin.corners))
+            origin_pts.append(tracker.corners(frame.image, result.origin)[0])
             sides.append(result.origin.side_px)
         if result.robot is not None and result.table is not None:
             on_plane = result.table.intersect(
-                model.normalize(result.robot.corners), tags.robot_height
+                tracker.corners(frame.image, result.robot)[0], tags.robot_height
             )
             edges = np.linalg.norm(on_plane - np.roll(on_plane, 1, axis=0), axis=1)
             robot_sizes.append(float(np.mean(edges)))

@@ -30,7 +30,7 @@ def _forget_detectors() -> None:
             detector.tag_detector_ptr = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TagSighting:
     """One detected tag: id, corners (4 x 2 px, OpenCV pixel-centre convention), margin."""
 

@@ -25,6 +25,10 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm")
 VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
 
 
+class SourceEnded(TrackingError):
+    """A video file or image folder has no more frames."""
+
+
 @dataclass(frozen=True)
 class Frame:
     """One grayscale image (H x W, uint8) and its capture time (s, the source's time line)."""
@@ -85,6 +89,21 @@ def _cameras_found() -> str:
     return ", ".join(cameras) if cameras else "none (no /dev/video* devices)"
 
 
+def _quietly_open(spec: str | int) -> Any:
+    """cv2.VideoCapture(spec) without OpenCV's own warnings (our error says it better)."""
+    import cv2
+
+    logging = getattr(getattr(cv2, "utils", None), "logging", None)
+    if logging is None:
+        return cv2.VideoCapture(spec)
+    level = logging.getLogLevel()
+    logging.setLogLevel(logging.LOG_LEVEL_ERROR)
+    try:
+        return cv2.VideoCapture(spec)
+    finally:
+        logging.setLogLevel(level)
+
+
 class CameraSource:
     """A camera device read by a grab thread that keeps only the newest frame.
 
@@ -104,7 +123,7 @@ class CameraSource:
             spec = int(spec)
         self.name = f"camera {spec}"
         what = f"index {spec}" if isinstance(spec, int) else str(spec)
-        self._cap = cv2.VideoCapture(spec)
+        self._cap = _quietly_open(spec)
         if not self._cap.isOpened():
             self._cap.release()
             raise TrackingError(
@@ -225,7 +244,7 @@ class VideoSource:
     def read(self) -> Frame:
         ok, image = self._cap.read()
         if not ok or image is None:
-            raise TrackingError(f"video {self.path} ended after {self.count} frames")
+            raise SourceEnded(f"video {self.path} ended after {self.count} frames")
         t = self.count / self.fps
         self.count += 1
         return Frame(to_gray(image), t)
@@ -254,7 +273,7 @@ class ImageFolderSource:
         import cv2
 
         if self.count >= len(self.files):
-            raise TrackingError(f"image folder {self.folder}: all {len(self.files)} images read")
+            raise SourceEnded(f"image folder {self.folder}: all {len(self.files)} images read")
         path = self.files[self.count]
         image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
         if image is None:

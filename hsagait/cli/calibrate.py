@@ -1,0 +1,225 @@
+"""`hsagait calibrate board|camera|tags`: ChArUco camera calibration and the tag check."""
+
+from __future__ import annotations
+
+import math
+import time
+from contextlib import ExitStack
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.table import Table
+
+from hsagait.cli import common
+from hsagait.cli.track import SOURCE_HELP, open_source
+from hsagait.config import USER_CONFIG_NAME
+from hsagait.errors import TrackingError
+
+calibrate_app = typer.Typer(
+    help="Calibrate the camera from a ChArUco board, print a board, check the tags.",
+    no_args_is_help=True,
+)
+
+COLUMNS = typer.Option(7, "--columns", help="Board squares across.")
+ROWS = typer.Option(5, "--rows", help="Board squares down.")
+SQUARE = typer.Option(0.035, "--square", help="Square side in metres (as printed).")
+MARKER = typer.Option(0.026, "--marker", help="Marker side in metres (as printed).")
+DICTIONARY = typer.Option("DICT_5X5_100", "--dictionary", help="ArUco dictionary of the board.")
+
+
+def _spec(columns: int, rows: int, square: float, marker: float, dictionary: str) -> Any:
+    from hsagait.tracking.calibration import BoardSpec
+
+    return BoardSpec(columns, rows, square, marker, dictionary)
+
+
+@calibrate_app.command("board")
+def board(
+    output: Path = typer.Option(Path("charuco-board.png"), "--output", "-o", help="PNG to write."),
+    dpi: float = typer.Option(300.0, "--dpi", help="Print resolution (dots per inch)."),
+    columns: int = COLUMNS,
+    rows: int = ROWS,
+    square: float = SQUARE,
+    marker: float = MARKER,
+    dictionary: str = DICTIONARY,
+) -> None:
+    """Write a printable ChArUco board image (print at 100 %, then measure a square)."""
+    import cv2
+
+    from hsagait.tracking.calibration import board_image
+
+    if not 50 <= dpi <= 2400:
+        raise TrackingError(f"--dpi: value {dpi:g} is outside [50, 2400]")
+    spec = _spec(columns, rows, square, marker, dictionary)
+    image = board_image(spec, dpi=dpi)
+    if output.parent != Path("") and not output.parent.is_dir():
+        raise TrackingError(f"--output: folder {output.parent} does not exist")
+    ok, data = cv2.imencode(".png", image)
+    if not ok:
+        raise TrackingError(f"--output: cannot encode the board as PNG for {output}")
+    tmp = output.with_name(f".{output.name}.tmp")
+    tmp.write_bytes(data.tobytes())
+    tmp.replace(output)
+    w_mm = 25.4 * image.shape[1] / dpi
+    h_mm = 25.4 * image.shape[0] / dpi
+    common.console.print(
+        f"wrote {output}: {columns}x{rows} squares of {1000 * square:g} mm, markers "
+        f"{1000 * marker:g} mm ({dictionary}); {image.shape[1]}x{image.shape[0]} px = "
+        f"{w_mm:.0f} x {h_mm:.0f} mm at {dpi:g} dpi. Print at 100 % and check a square's size."
+    )
+
+
+def _views(frame_source: Any, spec: Any, wanted: int, interval: float, timeout: float) -> list[Any]:
+    """Board views: every image of a folder; else frames ``interval`` s apart showing the board."""
+    from hsagait.tracking.calibration import find_board
+    from hsagait.tracking.frames import ImageFolderSource, SourceEnded
+
+    views: list[Any] = []
+    if isinstance(frame_source, ImageFolderSource):
+        for _ in frame_source.files:
+            views.append(frame_source.read().image)
+        return views
+    last_t = -math.inf
+    started = time.monotonic()
+    while len(views) < wanted and time.monotonic() - started < timeout:
+        try:
+            frame = frame_source.read()
+        except SourceEnded:
+            break
+        if frame.t - last_t < interval:
+            continue
+        found = find_board(frame.image, spec)
+        if found is None:
+            continue
+        last_t = frame.t
+        views.append(frame.image)
+        common.err_console.print(f"view {len(views)}/{wanted}: {len(found[0])} corners")
+    return views
+
+
+@calibrate_app.command("camera")
+def camera(
+    ctx: typer.Context,
+    source: str = typer.Option("camera", "--source", "-s", help=SOURCE_HELP),
+    views: int = typer.Option(20, "--views", help="Board views to collect from a camera or video."),
+    min_views: int = typer.Option(6, "--min-views", help="Fewest usable views accepted."),
+    interval: float = typer.Option(0.7, "--interval", help="Seconds between collected views."),
+    timeout: float = typer.Option(180.0, "--timeout", help="Give up collecting after this (s)."),
+    write: bool = typer.Option(True, "--write/--no-write", help="Write the result to the config."),
+    columns: int = COLUMNS,
+    rows: int = ROWS,
+    square: float = SQUARE,
+    marker: float = MARKER,
+    dictionary: str = DICTIONARY,
+) -> None:
+    """Calibrate intrinsics and distortion from ChArUco views; write them to the robot config."""
+    from hsagait.tracking.calibration import calibrate, write_calibration
+
+    if min_views < 3:
+        raise TrackingError(f"--min-views: value {min_views} must be at least 3")
+    spec = _spec(columns, rows, square, marker, dictionary)
+    config = common.resolve_config(ctx)
+    if source == "sim":
+        raise TrackingError(
+            "--source sim: the simulated camera has no board; use a folder of views"
+        )
+    with ExitStack() as stack:
+        frame_source = open_source(ctx, config, source, stack)
+        images = _views(frame_source, spec, views, interval, timeout)
+    result = calibrate(images, spec, min_views=min_views)
+    table = Table(title=f"camera calibration from {result.views} views ({result.corners} corners)")
+    for col in ("fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "reprojection px"):
+        table.add_column(col, justify="right")
+    d = list(result.distortion) + [0.0] * 5
+    table.add_row(
+        *(f"{v:.2f}" for v in (result.fx, result.fy, result.cx, result.cy)),
+        *(f"{v:+.5f}" for v in d[:5]),
+        f"{result.rms:.3f}",
+    )
+    common.console.print(table)
+    if result.rms > 1.0:
+        common.err_console.print(
+            f"warning: reprojection error {result.rms:.2f} px is high; check --square/--marker "
+            f"against the printed board and use sharper views"
+        )
+    if write:
+        target = common.state(ctx).config_path or Path.cwd() / USER_CONFIG_NAME
+        write_calibration(target, result)
+        common.console.print(f"wrote camera intrinsics and distortion to {target}")
+
+
+@calibrate_app.command("tags")
+def tags(
+    ctx: typer.Context,
+    source: str = typer.Option("camera", "--source", "-s", help=SOURCE_HELP),
+    frames: int = typer.Option(30, "--frames", "-n", help="Frames to look at."),
+) -> None:
+    """Check that both tags are seen; print their measured sizes and the table frame."""
+    from hsagait.tracking.calibration import check_tags
+    from hsagait.tracking.frames import SourceEnded
+
+    if frames < 1:
+        raise TrackingError(f"--frames: value {frames} must be a whole number >= 1")
+    config = common.resolve_config(ctx)
+    t = config.tags
+    with ExitStack() as stack:
+        frame_source = open_source(ctx, config, source, stack)
+
+        def read_frames() -> Any:
+            for _ in range(frames):
+                try:
+                    yield frame_source.read()
+                except SourceEnded:
+                    return
+
+        report = check_tags(read_frames(), config)
+    table = Table(title=f"tags over {report.frames} frames")
+    for col in ("tag", "id", "seen", "size mm (config)", "measured"):
+        table.add_column(col, justify="left" if col == "tag" else "right")
+    origin_note = (
+        f"{report.origin_side_px:.1f} px side" if report.origin_side_px is not None else "-"
+    )
+    robot_note = f"{1000 * report.robot_size:.2f} mm" if report.robot_size is not None else "-"
+    table.add_row(
+        "origin",
+        str(t.origin_id),
+        f"{report.seen['origin']}/{report.frames}",
+        f"{1000 * t.origin_size:g}",
+        origin_note,
+    )
+    table.add_row(
+        "robot",
+        str(t.robot_id),
+        f"{report.seen['robot']}/{report.frames}",
+        f"{1000 * t.robot_size:g}",
+        robot_note,
+    )
+    common.console.print(table)
+    if report.camera_position is not None and report.table_yaw is not None:
+        x, y, z = report.camera_position
+        common.console.print(
+            f"table frame: origin tag id {t.origin_id}; camera {1000 * z:.1f} mm above the "
+            f"table at x {1000 * x:+.1f} mm, y {1000 * y:+.1f} mm; table x axis at "
+            f"{math.degrees(report.table_yaw):+.2f} deg to the image x axis"
+        )
+    if report.tilt is not None:
+        a, b = (math.degrees(v) for v in report.tilt)
+        ca, cb = (math.degrees(v) for v in config.camera.tilt)
+        common.console.print(
+            f"camera tilt from the origin tag (rough, about +-1 deg): {a:+.2f}, {b:+.2f} deg "
+            f"(camera.tilt is {ca:+.2f}, {cb:+.2f} deg)"
+        )
+    if report.pose is not None:
+        x, y, th = report.pose
+        common.console.print(
+            f"robot at x {1000 * x:+.1f} mm, y {1000 * y:+.1f} mm, "
+            f"theta {math.degrees(th):+.2f} deg"
+        )
+    if report.problems:
+        raise TrackingError("; ".join(report.problems))
+    common.console.print("both tags seen")
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(calibrate_app, name="calibrate")

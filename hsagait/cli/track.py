@@ -1,0 +1,210 @@
+"""`hsagait track`: live AprilTag poses from the camera, a video, an image folder or the sim."""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import time
+from collections import deque
+from contextlib import ExitStack
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.live import Live
+from rich.table import Table
+
+from hsagait.cli import common
+from hsagait.config import RobotConfig
+from hsagait.errors import TrackingError
+from hsagait.yamlio import atomic_write_text
+
+SOURCE_HELP = (
+    "camera (camera.device), a camera index or /dev/videoN, a video FILE, an image DIR, or sim."
+)
+
+
+def open_source(ctx: typer.Context, config: RobotConfig, source: str, stack: ExitStack) -> Any:
+    """The frame source named by ``--source``; closed by ``stack``."""
+    from hsagait.tracking.frames import open_frame_source
+
+    if source == "sim":
+        from hsagait.sim.camera import SimCamera
+
+        st = common.state(ctx)
+        st.quiet_notice = True
+        rig = stack.enter_context(
+            common.open_rig(ctx, config.with_robot("sim").with_sim(pose="truth"))
+        )
+        if rig.truth is None:
+            raise TrackingError("the simulated rig has no ground truth to render")
+        camera = SimCamera(config, rig.truth, rig.clock)
+        stack.callback(camera.close)
+        return camera
+    spec: str | int = config.camera.device if source == "camera" else source
+    frames = open_frame_source(spec, config.camera)
+    stack.callback(frames.close)
+    return frames
+
+
+def _pose_table(
+    rows: deque[tuple[float, Any, str]], rate: float, frames: int, missed: int
+) -> Table:
+    table = Table(title=f"tracking: {frames} frames, {rate:.1f} frames/s, {missed} without a pose")
+    for col in ("t s", "x mm", "y mm", "θ deg", "quality", "note"):
+        table.add_column(col, justify="left" if col == "note" else "right")
+    for t, pose, note in rows:
+        if pose is None:
+            table.add_row(f"{t:.3f}", "-", "-", "-", "-", note)
+        else:
+            table.add_row(
+                f"{t:.3f}",
+                f"{1000 * pose.x:+.2f}",
+                f"{1000 * pose.y:+.2f}",
+                f"{math.degrees(pose.theta):+.3f}",
+                f"{pose.quality:.2f}",
+                note,
+            )
+    return table
+
+
+def _readable(path: Path) -> None:
+    """Give a file made by mkstemp (mode 0600) the usual permissions (0666 less the umask)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
+class _VideoOut:
+    """An mp4v video written to a temporary file and renamed into place when complete."""
+
+    def __init__(self, path: Path, fps: float) -> None:
+        self.path = Path(path)
+        self.fps = fps
+        self.writer: Any = None
+        folder = self.path.parent if str(self.path.parent) else Path(".")
+        if not folder.is_dir():
+            raise TrackingError(f"--annotate: folder {folder} does not exist")
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{self.path.stem}.", suffix=self.path.suffix or ".mp4", dir=folder
+        )
+        os.close(fd)
+        self.tmp = Path(tmp)
+
+    def write(self, image: Any) -> None:
+        import cv2
+
+        if self.writer is None:
+            h, w = image.shape[:2]
+            self.writer = cv2.VideoWriter(
+                str(self.tmp), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h)
+            )
+            if not self.writer.isOpened():
+                raise TrackingError(f"--annotate: cannot write an mp4v video to {self.path}")
+        self.writer.write(image)
+
+    def finish(self) -> None:
+        if self.writer is not None:
+            self.writer.release()
+            _readable(self.tmp)
+            os.replace(self.tmp, self.path)
+        else:
+            self.tmp.unlink(missing_ok=True)
+
+    def abandon(self) -> None:
+        if self.writer is not None:
+            self.writer.release()
+        self.tmp.unlink(missing_ok=True)
+
+
+def track(
+    ctx: typer.Context,
+    source: str = typer.Option("camera", "--source", "-s", help=SOURCE_HELP),
+    csv: Path | None = typer.Option(None, "--csv", help="Write t, x, y, theta, quality per frame."),
+    annotate_to: Path | None = typer.Option(
+        None, "--annotate", help="Write an annotated video (mp4v) to FILE.mp4."
+    ),
+    frames: int | None = typer.Option(None, "--frames", "-n", help="Stop after N frames."),
+    seed: int | None = common.SEED_OPTION,
+) -> None:
+    """Track the robot: a live table of poses with frame rate and quality."""
+    from hsagait.tracking import Tracker
+    from hsagait.tracking.annotate import annotate
+    from hsagait.tracking.frames import SourceEnded
+
+    if frames is not None and frames < 1:
+        raise TrackingError(f"--frames: value {frames} must be a whole number >= 1")
+    if csv is not None and csv.parent != Path("") and not csv.parent.is_dir():
+        raise TrackingError(f"--csv: folder {csv.parent} does not exist")
+    config = common.resolve_config(ctx, seed=seed)
+    tracker = Tracker(config)
+    rows: deque[tuple[float, Any, str]] = deque(maxlen=12)
+    lines = ["t,x,y,theta,quality"]
+    trail: deque[tuple[float, float]] = deque(maxlen=2000)
+    count = missed = 0
+    rate = 0.0
+    ended = ""
+    video = _VideoOut(annotate_to, config.camera.fps) if annotate_to is not None else None
+    try:
+        with ExitStack() as stack:
+            frame_source = open_source(ctx, config, source, stack)
+            started = time.perf_counter()
+            with Live(
+                _pose_table(rows, rate, count, missed),
+                console=common.console,
+                refresh_per_second=4,
+            ) as live:
+                while frames is None or count < frames:
+                    try:
+                        frame = frame_source.read()
+                    except SourceEnded as exc:
+                        ended = str(exc)
+                        break
+                    result = tracker.process(frame)
+                    count += 1
+                    pose = result.pose
+                    if pose is None:
+                        missed += 1
+                        rows.append((frame.t, None, result.problem or ""))
+                    else:
+                        trail.append((pose.x, pose.y))
+                        rows.append((frame.t, pose, ""))
+                        lines.append(
+                            f"{frame.t:.4f},{pose.x:.6f},{pose.y:.6f},{pose.theta:.6f},{pose.quality:.3f}"
+                        )
+                    if video is not None:
+                        video.write(
+                            annotate(
+                                frame.image,
+                                result,
+                                tracker.model,
+                                config.tags.robot_height,
+                                list(trail),
+                            )
+                        )
+                    rate = count / max(time.perf_counter() - started, 1e-9)
+                    live.update(_pose_table(rows, rate, count, missed))
+    except KeyboardInterrupt:
+        ended = "stopped (Ctrl-C)"
+    except BaseException:
+        if video is not None:
+            video.abandon()
+        raise
+    if video is not None:
+        video.finish()
+    if csv is not None:
+        atomic_write_text(csv, "\n".join(lines) + "\n")
+        _readable(csv)
+    summary = f"{count} frames, {count - missed} poses, {rate:.1f} frames/s"
+    if ended:
+        summary += f"; {ended}"
+    common.console.print(summary)
+    if csv is not None:
+        common.console.print(f"wrote {csv}")
+    if video is not None and count:
+        common.console.print(f"wrote {annotate_to}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command()(track)
