@@ -77,6 +77,11 @@ def _register() -> None:
     servo.register(app)
     devices.register(app)
 
+    from hsagait.cli import calibrate, track
+
+    track.register(app)
+    calibrate.register(app)
+
 
 _register()
 
