@@ -138,6 +138,13 @@ def test_bad_input_is_one_line(fake, tmp_path: Path, args: list[str], pattern: s
     assert fake == []  # refused before any rig was built
 
 
+def test_age_is_for_the_simulator_only(fake, tmp_path: Path):
+    result = run("trace", "letter", "N", "--age", "2")
+    assert result.exit_code == 1
+    assert "--age: only the simulated robot can be aged" in result.stderr
+    assert fake[0].robot.closed
+
+
 def test_missing_gait_names_the_command(fake, tmp_path: Path):
     (tmp_path / "gaits" / "left.yaml").unlink()
     one_line_error(
