@@ -1,0 +1,125 @@
+"""`hsagait track` and `hsagait calibrate` through the CLI (CliRunner, fixed width)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from hsagait.cli.app import app
+from hsagait.rig import Pose
+from hsagait.sim.camera import SimCamera
+from hsagait.tracking.calibration import BoardSpec
+from tests.tracking.synth import board_views
+
+runner = CliRunner()
+
+
+@pytest.fixture(autouse=True)
+def in_tmp(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.chdir(tmp_path)  # never pick up or write a ./hsagait.yaml of the repo
+    return tmp_path
+
+
+def invoke(*args: str):  # type: ignore[no-untyped-def]
+    return runner.invoke(app, list(args))
+
+
+def test_track_sim_writes_csv_and_annotated_video(tmp_path: Path) -> None:
+    result = invoke(
+        "track", "--source", "sim", "--frames", "5", "--csv", "poses.csv", "--annotate", "out.mp4"
+    )
+    assert result.exit_code == 0, result.output
+    assert "5 frames, 5 poses" in result.output
+    lines = (tmp_path / "poses.csv").read_text().splitlines()
+    assert lines[0] == "t,x,y,theta,quality" and len(lines) == 6
+    _, x, y, _, quality = map(float, lines[-1].split(","))
+    assert x == pytest.approx(0.45, abs=0.01) and abs(y) < 0.01 and 0.5 < quality <= 1
+    video = cv2.VideoCapture(str(tmp_path / "out.mp4"))
+    count = 0
+    while video.read()[0]:
+        count += 1
+    assert count == 5
+
+
+def test_track_image_folder_until_it_ends(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    camera = SimCamera(config, None, None)  # type: ignore[arg-type]
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for i in range(3):
+        pose = Pose(0.40 + 0.01 * i, 0.05, 0.2 * i, 0)
+        cv2.imwrite(str(folder / f"{i:03d}.png"), camera.render(pose, i))
+    result = invoke("track", "--source", str(folder), "--csv", "p.csv")
+    assert result.exit_code == 0, result.output
+    assert "3 frames, 3 poses" in result.output and "all 3 images read" in result.output
+    rows = [
+        list(map(float, r.split(","))) for r in (tmp_path / "p.csv").read_text().splitlines()[1:]
+    ]
+    assert [round(r[1], 3) for r in rows] == [0.40, 0.41, 0.42]
+
+
+def test_track_bad_sources_fail_cleanly(tmp_path: Path) -> None:
+    result = invoke("track", "--source", "nothing-here.mp4")
+    assert result.exit_code == 1
+    assert "error: source 'nothing-here.mp4': no such file or folder" in result.output
+    assert "Traceback" not in result.output
+    result = invoke("track", "--source", "7")
+    assert result.exit_code == 1
+    assert "error: no camera at index 7; cameras found:" in result.output
+    result = invoke("track", "--source", "sim", "--frames", "0")
+    assert result.exit_code == 1 and "--frames" in result.output
+
+
+def test_calibrate_board_writes_a_png(tmp_path: Path) -> None:
+    result = invoke("calibrate", "board", "--output", "board.png", "--dpi", "150")
+    assert result.exit_code == 0, result.output
+    image = cv2.imread(str(tmp_path / "board.png"), cv2.IMREAD_GRAYSCALE)
+    assert image is not None and image.shape == (1152, 1565)
+
+
+def test_calibrate_camera_from_a_folder_writes_the_config(tmp_path: Path) -> None:
+    matrix = np.array([[990.0, 0, 645.0], [0, 990.0, 362.0], [0, 0, 1]])
+    views = board_views(
+        BoardSpec(), matrix, np.array([-0.04, 0.0, 0, 0, 0]), (1280, 720), 7, seed=5
+    )
+    folder = tmp_path / "views"
+    folder.mkdir()
+    for i, view in enumerate(views):
+        cv2.imwrite(str(folder / f"v{i}.png"), view)
+    config = tmp_path / "lab.yaml"
+    config.write_text("step_delay: 0.2\n")
+    result = invoke("--config", str(config), "calibrate", "camera", "--source", str(folder))
+    assert result.exit_code == 0, result.output
+    assert (
+        "reprojection px" in result.output
+        and f"wrote camera intrinsics and distortion to {config}" in result.output
+    )
+    data = yaml.safe_load(config.read_text())
+    assert data["step_delay"] == 0.2
+    assert data["camera"]["fx"] == pytest.approx(990.0, rel=0.01)
+    too_few = invoke("calibrate", "camera", "--source", str(folder), "--min-views", "12")
+    assert too_few.exit_code == 1 and "error: too few board views: 7 of 7" in too_few.output
+    assert not (tmp_path / "hsagait.yaml").exists()
+
+
+def test_calibrate_tags_on_the_sim(tmp_path: Path) -> None:
+    result = invoke("calibrate", "tags", "--source", "sim", "--frames", "4")
+    assert result.exit_code == 0, result.output
+    assert "both tags seen" in result.output and "table frame: origin tag id 0" in result.output
+    assert "robot at x +449" in result.output
+
+
+def test_calibrate_tags_with_a_wrong_id(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    camera = SimCamera(config, None, None)  # type: ignore[arg-type]  # draws tags 0 and 1
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    for i in range(2):
+        cv2.imwrite(str(folder / f"{i}.png"), camera.render(Pose(0.5, 0.0, 0.0, 0), i))
+    (tmp_path / "hsagait.yaml").write_text("tags:\n  robot_id: 5\n")
+    wrong = invoke("calibrate", "tags", "--source", str(folder))
+    assert wrong.exit_code == 1
+    assert "robot tag (id 5, tag36h11) never seen in 2 frames; tags seen: 1" in wrong.output
