@@ -125,24 +125,29 @@ class SimWorld:
         )
         self._states = np.full((N_LEGS, 4), 0.5)
         self._relaxed = False
-        self._steps = 0
+        self._steps = 0  # physics timesteps taken
+        self._clock = 0.0  # clock time: the latest time slept to
         self._wall_anchor: tuple[float, float] | None = None
         self.model.actuator_dynprm[self._act.ravel(), 0] = robot_params.SERVO_TIME_CONSTANT
         self.refresh_wear()
         self._set_ctrl(self._states, jitter=False)
         self.place(config.workspace.center, 0.0)
         self._steps = 0
+        self._clock = 0.0
         self.data.time = 0.0
 
     # --- time ---------------------------------------------------------------------------
     @property
     def time(self) -> float:
-        """Physics time (s) since the robot was set down."""
-        return self._steps * self.dt
+        """Clock time (s) since the robot was set down: the physics time to within dt / 2."""
+        return self._clock
 
     def advance_to(self, t: float, *, pace: bool = True) -> None:
-        """Step the physics until time ``t`` (no-op if already there); pace if realtime."""
-        target = math.ceil(t / self.dt - 1e-6)
+        """Step the physics to the timestep nearest ``t`` (no-op if past it); pace if realtime."""
+        if t <= self._clock:
+            return
+        self._clock = t
+        target = round(t / self.dt)
         chunk = max(1, round(CHUNK / self.dt))
         while self._steps < target:
             n = min(chunk, target - self._steps)
@@ -154,14 +159,15 @@ class SimWorld:
 
     def _pace(self) -> None:
         now = time.monotonic()
+        physics = self._steps * self.dt
         if self._wall_anchor is None:
-            self._wall_anchor = (now, self.time)
+            self._wall_anchor = (now, physics)
         wall0, sim0 = self._wall_anchor
-        due = wall0 + (self.time - sim0)
+        due = wall0 + (physics - sim0)
         if due - now > 0:
             time.sleep(due - now)
         elif now - due > 0.25:
-            self._wall_anchor = (now, self.time)  # fell behind: do not burst to catch up
+            self._wall_anchor = (now, physics)  # fell behind: do not burst to catch up
 
     # --- servos ---------------------------------------------------------------------------
     def set_states(self, states: np.ndarray) -> None:

@@ -1,0 +1,320 @@
+"""The simulated HSABot through its rig: mapping, determinism, wear, noise, cage, recenter."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from hsagait.config import RobotConfig
+from hsagait.errors import RigError
+from hsagait.evaluate import evaluate
+from hsagait.gait import gait_from_pairs, load_gait
+from hsagait.rig import NEUTRAL, Rig
+from hsagait.sim import make_sim_rig
+from hsagait.sim.params import FAST_WEAR_FACTOR
+
+STEP = 0.1
+# Gaits the paper's search (hsagait.search.tree_search, its reward presets, 3 cycles per
+# evaluation for translations, 1 for turns) found on robot seed 0: one per direction.
+SEED0_GAITS = {
+    "forward": "A:neutral>tilt_front B:contract>tilt_front C:extend>contract D:tilt_right>contract",
+    "backward": "A:extend>contract B:extend>contract C:contract>tilt_front D:extend>neutral",
+    "left": "A:neutral>neutral B:extend>contract C:extend>contract D:contract>tilt_right",
+    "right": "A:extend>contract B:neutral>neutral C:tilt_left>tilt_right D:tilt_right>tilt_left",
+    "turn-left": "A:tilt_left>extend B:extend>tilt_left C:tilt_right>tilt_back "
+    "D:tilt_front>tilt_back",
+    "turn-right": "A:contract>tilt_right B:tilt_front>tilt_right C:tilt_back>extend "
+    "D:tilt_right>tilt_front",
+}
+
+
+def pairs_of(text: str) -> dict[str, tuple[str, str]]:
+    out = {}
+    for item in text.split():
+        leg, pair = item.split(":")
+        a, b = pair.split(">")
+        out[leg] = (a, b)
+    return out
+
+
+def rig_for(config: RobotConfig, **sim: object) -> Rig:
+    return make_sim_rig(config.with_sim(**sim))
+
+
+def leg_states(config: RobotConfig, leg_primitives: dict[str, str]) -> list[float]:
+    """16 states: the named primitive on the given legs, neutral elsewhere."""
+    states = [0.5] * 16
+    for leg, name in leg_primitives.items():
+        for servo, s in zip(config.leg_servos(leg), config.primitive(leg, name), strict=True):
+            states[servo] = s
+    return states
+
+
+def feet_in_body(rig: Rig) -> np.ndarray:
+    """Foot centres (4, 3) in the body frame, metres."""
+    world = rig.extras["world"]
+    data, model = world.data, world.model
+    body = model.body("body").id
+    rot = data.xmat[body].reshape(3, 3)
+    return np.array(
+        [rot.T @ (data.geom_xpos[model.geom(f"foot_{leg}").id] - data.xpos[body]) for leg in "ABCD"]
+    )
+
+
+def body_height(rig: Rig) -> float:
+    world = rig.extras["world"]
+    return float(world.data.xpos[world.model.body("body").id][2])
+
+
+def hold(rig: Rig, states: list[float], seconds: float = 0.3) -> None:
+    rig.robot.apply(states)
+    rig.clock.sleep_until(rig.clock.now() + seconds)
+
+
+# --- the rig ------------------------------------------------------------------------------
+
+
+def test_rig_is_a_sim_rig_with_ground_truth(config):
+    with make_sim_rig(config) as rig:
+        assert rig.kind == "sim"
+        assert rig.truth is not None and callable(rig.recenter)
+        pose = rig.poses.pose()
+        assert (pose.x, pose.y) == pytest.approx(config.workspace.center, abs=2e-3)
+        assert pose.theta == pytest.approx(0.0, abs=0.02)
+        assert pose.t == rig.clock.now() == 0.0
+        rig.clock.sleep_until(0.25)
+        assert rig.poses.pose().t == pytest.approx(0.25)
+
+
+def test_any_16_state_vector_plays_and_bad_vectors_are_refused(config):
+    rng = np.random.default_rng(3)
+    with make_sim_rig(config) as rig:
+        for k in range(30):
+            rig.robot.apply(rng.uniform(0.0, 1.0, 16).tolist())
+            rig.clock.sleep_until((k + 1) * STEP)
+        pose = rig.poses.pose()
+        assert all(math.isfinite(v) for v in (pose.x, pose.y, pose.theta))
+        assert rig.extras["world"].upright() > 0.9
+        for bad in ([0.5] * 15, [0.5] * 15 + [1.2], [0.5] * 15 + [float("nan")]):
+            with pytest.raises(RigError):
+                rig.robot.apply(bad)
+        rig.robot.relax()
+        rig.robot.neutral()
+    rig.close()  # closing twice is safe
+    with pytest.raises(RigError, match="closed"):
+        rig.robot.apply(NEUTRAL)
+
+
+# --- the HSA mapping in the physics -------------------------------------------------------
+
+
+def test_extend_lowers_all_feet_and_raises_the_body(config):
+    rig = rig_for(config, noise=0.0)
+    feet0, z0 = feet_in_body(rig), body_height(rig)
+    hold(rig, leg_states(config, dict.fromkeys(config.legs, "extend")))
+    lowered = feet0[:, 2] - feet_in_body(rig)[:, 2]
+    assert np.all(lowered > 0.003), lowered
+    assert body_height(rig) - z0 > 0.003
+    hold(rig, leg_states(config, dict.fromkeys(config.legs, "contract")))
+    assert np.all(feet_in_body(rig)[:, 2] > feet0[:, 2] + 0.002)
+    assert body_height(rig) < z0 - 0.002
+
+
+@pytest.mark.parametrize(
+    ("name", "axis", "sign"),
+    [("tilt_front", 0, 1), ("tilt_back", 0, -1), ("tilt_left", 1, 1), ("tilt_right", 1, -1)],
+)
+def test_a_tilt_moves_the_foot_the_configured_way(config, name, axis, sign):
+    for index, leg in enumerate(config.legs):
+        rig = rig_for(config, noise=0.0)
+        before = feet_in_body(rig)[index]
+        hold(rig, leg_states(config, {leg: name}))
+        moved = feet_in_body(rig)[index] - before
+        assert sign * moved[axis] > 0.001, (leg, moved)
+        assert abs(moved[1 - axis]) < 0.4 * abs(moved[axis]), (leg, moved)
+
+
+# --- seeded variation and determinism -----------------------------------------------------
+
+
+def test_same_seed_gives_identical_poses_and_other_seeds_differ(config):
+    gait = gait_from_pairs(config, pairs_of(SEED0_GAITS["backward"]))
+
+    def run(seed: int) -> list[tuple[float, float, float]]:
+        rig = rig_for(config, seed=seed)
+        poses = []
+        for _ in range(3):
+            m = evaluate(rig, gait, 2, STEP)
+            poses.append((m.end.x, m.end.y, m.end.theta))
+        return poses
+
+    first = run(5)
+    assert run(5) == first
+    assert run(6) != first
+
+
+def test_seeds_draw_different_robots_within_the_variation(config):
+    a = rig_for(config, seed=1).extras["world"].params
+    b = rig_for(config, seed=2).extras["world"].params
+    assert not np.array_equal(a.strength, b.strength)
+    for params in (a, b):
+        assert np.all(np.abs(params.strength - 1) <= config.sim.variation)
+        assert np.all(np.abs(params.leg_stiffness - 1) <= config.sim.variation)
+    flat = rig_for(config, variation=0.0).extras["world"].params
+    np.testing.assert_array_equal(flat.strength, np.ones((4, 4)))
+    np.testing.assert_array_equal(flat.mount_yaw, np.zeros(4))
+
+
+# --- wear -----------------------------------------------------------------------------------
+
+
+def test_walking_wears_the_actuators_and_fast_wear_multiplies_it(config):
+    gait = gait_from_pairs(config, pairs_of(SEED0_GAITS["forward"]))
+    normal, fast = rig_for(config), rig_for(config, fast_wear=True)
+    for rig in (normal, fast):
+        assert np.all(rig.robot.wear == 0)
+        evaluate(rig, gait, 5, STEP)
+    assert np.all(normal.robot.wear >= 0) and normal.robot.wear.sum() > 0
+    np.testing.assert_allclose(fast.robot.wear, FAST_WEAR_FACTOR * normal.robot.wear)
+    idle = rig_for(config, wear_rate=0.0)
+    evaluate(idle, gait, 5, STEP)
+    assert np.all(idle.robot.wear == 0)
+
+
+def test_two_hours_of_wear_weaken_the_legs_and_change_the_gait(config):
+    fresh, worn = rig_for(config, noise=0.0), rig_for(config, noise=0.0)
+    worn.robot.age(2.0)
+    np.testing.assert_allclose(worn.robot.wear, 2.0)
+    p_fresh, p_worn = fresh.extras["world"].params, worn.extras["world"].params
+    assert np.all(p_worn.effective_strength() > p_fresh.effective_strength())
+    assert np.all(p_worn.effective_stiffness() < p_fresh.effective_stiffness())
+    gait = load_gait(config_repo_gait(), config)
+    v_fresh = evaluate(fresh, gait, 4, STEP).per_cycle
+    v_worn = evaluate(worn, gait, 4, STEP).per_cycle
+    assert abs(v_worn[0] - v_fresh[0]) > 0.05 * abs(v_fresh[0])
+    with pytest.raises(RigError):
+        worn.robot.age(-1.0)
+
+
+def config_repo_gait():
+    from tests.conftest import REPO
+
+    return REPO / "gaits" / "handcrafted.yaml"
+
+
+# --- noise ----------------------------------------------------------------------------------
+
+
+def test_noise_spreads_repeated_evaluations_and_zero_noise_repeats_exactly(config):
+    gait = gait_from_pairs(config, pairs_of(SEED0_GAITS["turn-left"]))
+
+    def repeats(rig: Rig) -> np.ndarray:
+        out = []
+        for _ in range(5):
+            rig.recenter(reset_heading=True)
+            out.append(evaluate(rig, gait, 2, STEP).per_cycle)
+        return np.array(out)
+
+    exact = repeats(rig_for(config, noise=0.0, wear_rate=0.0))
+    assert np.all(exact == exact[0])
+    noisy = repeats(rig_for(config, noise=1.0, wear_rate=0.0))
+    assert noisy[:, 0].std() > 1e-5 and noisy[:, 2].std() > 1e-4
+    # The spread is noise around the same gait, not a different behaviour.
+    assert np.sign(noisy[:, 2].mean()) == np.sign(exact[0, 2])
+
+
+# --- cage, tether, recenter, pacing ---------------------------------------------------------
+
+
+def test_the_cage_walls_contain_the_robot(config):
+    rig = make_sim_rig(config)
+    world = rig.extras["world"]
+    cx, cy = config.workspace.center
+    half = config.workspace.size / 2
+    world.place((cx - half + 0.12, cy), 0.0)
+    gait = gait_from_pairs(config, pairs_of(SEED0_GAITS["backward"]))
+    evaluate(rig, gait, 60, STEP)
+    pose = rig.poses.pose()
+    # The body's back half-length (0.075 m) stays inside the -x wall, and it got there.
+    assert pose.x - (cx - half) > 0.07
+    assert pose.x - (cx - half) < 0.11
+    assert world.upright() > 0.9
+
+
+def test_tether_pulls_toward_the_centre_more_near_the_edge(config):
+    rig = rig_for(config, tether=True, noise=0.0)
+    world = rig.extras["world"]
+    cx, cy = config.workspace.center
+    pulls = []
+    for offset in (0.1, 0.3):
+        world.place((cx + offset, cy), 0.0)
+        rig.clock.sleep_until(rig.clock.now() + STEP)
+        force = world.data.xfrc_applied[world.model.body("body").id]
+        assert force[0] < 0 and abs(force[1]) < 0.05 * abs(force[0])
+        pulls.append(-force[0])
+    assert pulls[1] > 4 * pulls[0]
+    plain = rig_for(config, noise=0.0).extras["world"]
+    assert np.all(plain.data.xfrc_applied == 0)
+
+
+def test_recenter_returns_to_the_centre_keeping_or_resetting_heading(config):
+    rig = make_sim_rig(config)
+    gait = gait_from_pairs(config, pairs_of(SEED0_GAITS["turn-right"]))
+    evaluate(rig, gait, 12, STEP)
+    away = rig.poses.pose()
+    centre = config.workspace.center
+    assert math.dist((away.x, away.y), centre) > 0.01 and abs(away.theta) > 0.2
+    rig.recenter()
+    kept = rig.poses.pose()
+    assert math.dist((kept.x, kept.y), centre) < 0.003
+    assert kept.theta == pytest.approx(away.theta, abs=0.03)
+    assert kept.t > away.t  # it settled on the rig's clock
+    rig.recenter(reset_heading=True)
+    assert rig.poses.pose().theta == pytest.approx(0.0, abs=0.03)
+    np.testing.assert_array_equal(rig.extras["world"].states, NEUTRAL)
+
+
+def test_realtime_paces_the_physics_to_wall_time(config):
+    rig = rig_for(config, realtime=True)
+    start = time.monotonic()
+    rig.clock.sleep_until(0.3)
+    elapsed = time.monotonic() - start
+    assert 0.2 < elapsed < 3.0
+    fast = rig_for(config, realtime=False)
+    start = time.monotonic()
+    fast.clock.sleep_until(0.3)
+    assert time.monotonic() - start < elapsed
+
+
+# --- gaits ----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_handcrafted_gait_moves_forward(config, repo, seed):
+    gait = load_gait(repo / "gaits" / "handcrafted.yaml", config)
+    m = evaluate(rig_for(config, seed=seed), gait, 5, STEP)
+    assert m.speed_mm_s[0] > 0.5  # paper: 2.25 mm/s; the earlier work 3.4 mm/s
+
+
+@pytest.mark.parametrize(
+    ("preset", "axis", "sign"),
+    [
+        ("forward", 0, 1),
+        ("backward", 0, -1),
+        ("left", 1, 1),
+        ("right", 1, -1),
+        ("turn-left", 2, 1),
+        ("turn-right", 2, -1),
+    ],
+)
+def test_all_six_directions_are_reachable_with_three_step_gaits(config, preset, axis, sign):
+    gait = gait_from_pairs(config, pairs_of(SEED0_GAITS[preset]))
+    rig = make_sim_rig(config)
+    evaluate(rig, gait, 1, STEP)
+    per_cycle = evaluate(rig, gait, 5, STEP).per_cycle
+    # at least 1 mm/s or 0.5 deg/s along the preset's axis
+    threshold = 0.0003 if axis < 2 else math.radians(0.15)
+    assert sign * per_cycle[axis] > threshold, per_cycle
