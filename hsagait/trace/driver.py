@@ -36,7 +36,11 @@ class TraceStopped(TraceError):
 
 
 class _Stop(Exception):
-    """Internal: a safety stop with its one-line reason."""
+    """Internal: a safety stop with its one-line reason (and the pose that caused it)."""
+
+    def __init__(self, reason: str, pose: Pose | None = None) -> None:
+        super().__init__(reason)
+        self.pose = pose
 
 
 @dataclass(frozen=True)
@@ -104,7 +108,8 @@ class Driver:
         if distance < self.workspace.margin:
             raise _Stop(
                 f"robot at ({pose.x:.3f}, {pose.y:.3f}) came within {max(distance, 0):.3f} m "
-                f"of the cage wall (workspace.margin {self.workspace.margin:g} m)"
+                f"of the cage wall (workspace.margin {self.workspace.margin:g} m)",
+                pose,
             )
 
     def truth(self) -> Pose | None:
@@ -123,7 +128,7 @@ class Driver:
         return self.log.add(
             pose,
             event,
-            phase=seg.phase if seg else ("path" if not self.segments else self.segments[0].phase),
+            phase=seg.phase if seg else "path",
             segment=segment,
             kind=seg.kind if seg else "",
             gait=gait,
@@ -136,25 +141,17 @@ class Driver:
         gait = self.library[gait_name]
         play_steps(self.rig, gait.steps, cycles, self.library.delay(gait_name))
         self.cycles_played += cycles
-        pose = self._read_after(gait_name, cycles, event, segment)
-        return pose
+        return self._read_after(gait_name, cycles, event, segment)
 
     def _read_after(self, gait_name: str, cycles: int, event: str, segment: int) -> Pose:
         try:
             pose = self.read_pose()
-        except _Stop:
-            self._log_last_known(gait_name, cycles, event, segment)
+        except _Stop as stop:
+            if stop.pose is not None:  # the wall case: log the pose that stopped the trace
+                self.record(stop.pose, event, segment, gait=gait_name, cycles=cycles)
             raise
         self.record(pose, event, segment, gait=gait_name, cycles=cycles)
         return pose
-
-    def _log_last_known(self, gait_name: str, cycles: int, event: str, segment: int) -> None:
-        """Log the pose that triggered a stop, when it could be read (the wall case)."""
-        try:
-            pose = self.rig.poses.pose()
-        except HsagaitError:
-            return
-        self.record(pose, event, segment, gait=gait_name, cycles=cycles)
 
     @contextmanager
     def session(self, log_path: Path | None) -> Iterator[None]:

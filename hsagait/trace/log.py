@@ -13,9 +13,8 @@ from hsagait.rig import Pose
 from hsagait.trace.paths import Polyline, cross_track_error
 from hsagait.yamlio import atomic_write_text
 
-# Events: the first reading, after primary-gait cycles, after corrective-gait cycles, and the
-# reading at which the tracer stopped early (wall, lost tag, error).
-START, PRIMARY, CORRECTION, STOP = "start", "primary", "correction", "stop"
+# Events: the first reading, after primary-gait cycles, after corrective-gait cycles.
+START, PRIMARY, CORRECTION = "start", "primary", "correction"
 COLUMNS = (
     "t",
     "x",
