@@ -20,6 +20,8 @@ from typing import Any
 from hsagait.errors import HardwareError
 from hsagait.hardware import protocol as p
 
+READ_SLICE_S = 0.01
+
 
 class ServoLink:
     """Framed, checked, retried commands to the servo firmware."""
@@ -36,6 +38,10 @@ class ServoLink:
         self._closed = False
         self.retransmissions = 0
         self.last_clamped = 0
+        # Reads block at most this long, so a deadline is kept to ~10 ms without
+        # reconfiguring the port (pyserial re-applies termios on every timeout change).
+        with contextlib.suppress(Exception):
+            port.timeout = min(timeout, READ_SLICE_S)
 
     @classmethod
     def open(
@@ -136,11 +142,11 @@ class ServoLink:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return None
-            self._frames.extend(self._splitter.feed(self._read(remaining)))
+            self._frames.extend(self._splitter.feed(self._read()))
 
-    def _read(self, timeout: float) -> bytes:
+    def _read(self) -> bytes:
+        """What has arrived, waiting at most one read slice for the first byte."""
         try:
-            self._port.timeout = timeout
             data = self._port.read(1)
             waiting = self._port.in_waiting if data else 0
             if waiting:
