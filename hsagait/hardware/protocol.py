@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 PROTOCOL_VERSION = 1
+FIRMWARE = "hsagait-servo 0.1.0"  # the firmware in firmware/ that speaks this protocol
 CHANNELS = 16
 MAX_DECODED = 64
 REPLY_BIT = 0x80

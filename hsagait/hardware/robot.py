@@ -25,7 +25,10 @@ from hsagait.rig import check_states
 
 log = logging.getLogger(__name__)
 
-FIRMWARE_HINT = "flash the firmware in firmware/ (see firmware/README.md)"
+FIRMWARE_HINT = (
+    f"flash the firmware in firmware/ ({p.FIRMWARE}, protocol {p.PROTOCOL_VERSION}; "
+    f"see firmware/README.md)"
+)
 
 
 class ServoBus:

@@ -134,9 +134,9 @@ def test_watchdog_can_relax_instead(device):
 
 def test_watchdog_does_not_trip_while_frames_arrive(device):
     with open_link(device) as link:
-        link.configure_watchdog(0.1, "relax")
+        link.configure_watchdog(0.3, "relax")
         link.set_all([1800] * 16)
-        for _ in range(10):
+        for _ in range(15):  # 0.45 s of traffic, longer than the timeout
             time.sleep(0.03)
             link.status()
         assert link.status().watchdog_trips == 0

@@ -202,9 +202,10 @@ def test_watchdog_parks_servos_when_the_host_dies(make_device, tmp_path):
     subprocess.run(
         [sys.executable, "-c", script, dev.port], cwd=tmp_path, env=env, check=True, timeout=20
     )
-    assert any(v is not None for v in dev.outputs()[-1].pulses) or dev.outputs()
-    since = max(i for i, o in enumerate(dev.outputs()) if o.pulses[0] is not None)
-    dev.wait_for_outputs(lambda o: all(v is None for v in o.pulses), since=since)
+    driven = [i for i, o in enumerate(dev.outputs()) if (o.pulses[0] or 0) > 2000]
+    assert driven, "the dead host's apply never reached the device"
+    dev.wait_for_outputs(lambda o: all(v is None for v in o.pulses), since=driven[-1])
+    assert ServoLink.open(dev.port).status().watchdog_trips == 1
 
 
 def test_wrong_protocol_version(make_device, config):

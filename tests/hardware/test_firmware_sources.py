@@ -35,6 +35,8 @@ def test_python_and_firmware_constants_agree():
     assert const("kHardMinUs") == p.HARD_MIN_US and const("kHardMaxUs") == p.HARD_MAX_US
     assert const("kWatchdogMinMs") == p.WATCHDOG_MIN_MS
     assert const("kMaxDecoded") == p.MAX_DECODED
+    version = ".".join(str(const(f"kFirmware{part}")) for part in ("Major", "Minor", "Patch"))
+    assert f"hsagait-servo {version}" == p.FIRMWARE
     for command in p.Command:
         name = "k" + "".join(w.capitalize() for w in command.name.split("_"))
         assert const(name) == command.value, name
