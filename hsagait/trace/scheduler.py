@@ -184,15 +184,31 @@ class ClosedLoop:
                 return pose
             _, axis = max(over)
             gait = gait_for(axis, -1 if e[axis] > 0 else 1)
-            pose, improved = self.drive_to_zero(index, seg, pose, errors, axis, gait)
+            pose, improved = self.drive_to_zero(index, seg, pose, errors, axis, gait, watched)
             if not improved:
                 given_up.add(axis)
         return pose
 
+    def _worse_elsewhere(
+        self, e: tuple[float, float, float], axis: int, watched: tuple[int, ...]
+    ) -> bool:
+        """True when another watched component is over its tolerance, and more so than
+        ``axis`` is over (or under) its own."""
+        ratio = abs(e[axis]) / self.tolerance[axis]
+        return any(abs(e[a]) / self.tolerance[a] > max(1.0, ratio) for a in watched if a != axis)
+
     def drive_to_zero(
-        self, index: int, seg: Segment, pose: Pose, errors: Errors, axis: int, gait: str
+        self,
+        index: int,
+        seg: Segment,
+        pose: Pose,
+        errors: Errors,
+        axis: int,
+        gait: str,
+        watched: tuple[int, ...] = (),
     ) -> tuple[Pose, bool]:
-        """Run ``gait`` until drift component ``axis`` is back near zero."""
+        """Run ``gait`` until drift component ``axis`` is back near zero, or until another
+        watched component is further over its tolerance (the caller then corrects that)."""
         d = self.driver
         first = errors(pose)[axis]
         start_sign = 1 if first > 0 else -1
@@ -215,6 +231,8 @@ class ClosedLoop:
                 best, stalled = abs(after), 0
             else:
                 stalled += 1
+            if self._worse_elsewhere(errors(pose), axis, watched):
+                return pose, played
         e = errors(pose)[axis]
         if abs(e) > self.tolerance[axis]:
             unit = "rad" if axis == 2 else "m"
