@@ -371,3 +371,45 @@ def test_fuzz_checker_catches_a_violation(device_binary):
     code, output = run_fuzz(device_binary, frames, extra=("--check-max-us", "1800"))
     assert code == 3
     assert "violation at byte" in output and "pulse outside the channel's limits" in output
+
+
+def test_socket_url_reaches_the_device(device):
+    """socket://127.0.0.1:PORT through a relay thread to the virtual device's pty."""
+    import select
+    import socket
+    import threading
+    import tty
+
+    server = socket.create_server(("127.0.0.1", 0))
+    port = server.getsockname()[1]
+    stop = threading.Event()
+
+    def relay() -> None:
+        conn, _ = server.accept()
+        fd = os.open(device.port, os.O_RDWR | os.O_NOCTTY)
+        tty.setraw(fd)
+        try:
+            while not stop.is_set():
+                ready, _, _ = select.select([conn, fd], [], [], 0.05)
+                if conn in ready:
+                    data = conn.recv(4096)
+                    if not data:
+                        return
+                    os.write(fd, data)
+                if fd in ready:
+                    conn.sendall(os.read(fd, 4096))
+        finally:
+            os.close(fd)
+            conn.close()
+
+    thread = threading.Thread(target=relay, daemon=True)
+    thread.start()
+    try:
+        with ServoLink.open(f"socket://127.0.0.1:{port}", timeout=0.5) as link:
+            assert link.identify().channels == 16
+            assert link.set_one(1, 1300) == 0
+        assert device.current_outputs()[1] == pytest.approx(1300, abs=3)
+    finally:
+        stop.set()
+        thread.join(timeout=2)
+        server.close()
