@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import typer
 from rich.table import Table
@@ -136,10 +137,12 @@ def _pca_fix(what: str) -> str:
     )
 
 
-def check_camera(config: RobotConfig) -> list[Check]:
-    """Camera opens and shows both tags."""
+def check_camera(config: RobotConfig, frames: int = 5) -> list[Check]:
+    """Camera opens and shows both tags (through the tracker's own tag check)."""
     try:
-        from hsagait.tracking import Tracker, open_frame_source
+        from hsagait.errors import TrackingError
+        from hsagait.tracking import open_frame_source
+        from hsagait.tracking.calibration import check_tags
     except ImportError as exc:
         return [Check("camera", False, f"tracking is not available ({exc})")]
     t = config.tags
@@ -147,41 +150,44 @@ def check_camera(config: RobotConfig) -> list[Check]:
         source = open_frame_source(config.camera.device, config.camera)
     except HsagaitError as exc:
         return [Check("camera", False, str(exc))]
-    seen: set[str] = set()
-    problem = ""
+
+    def read_frames() -> Iterator[Any]:
+        for i in range(frames):
+            try:
+                yield source.read()
+            except TrackingError:
+                if i == 0:
+                    raise
+                return  # a short video or image folder: judge what it had
+
     try:
-        tracker = Tracker(config)
-        for _ in range(max(3, t.frames_per_measurement)):
-            result = tracker.process(source.read())
-            seen |= {role for role in ("origin", "robot") if role not in result.missing}
-            if result.pose is None and not result.missing and result.problem:
-                problem = result.problem
-            if len(seen) == 2 and not problem:
-                break
+        report = check_tags(read_frames(), config)
     except HsagaitError as exc:
         return [Check("camera", False, str(exc))]
     finally:
         source.close()
-    out = [Check("camera", True, f"{config.camera.device} gives frames")]
+    out = [Check("camera", True, f"{config.camera.device} gives frames ({report.frames} read)")]
     ids = {"origin": t.origin_id, "robot": t.robot_id}
     fixes = {
         "origin": "put the origin tag flat on the table inside the camera view, uncovered",
         "robot": "put the robot inside the camera view with its tag uncovered and facing up",
     }
+    missing_text = {}
+    for problem in report.problems:
+        for role in ids:
+            if problem.startswith(f"{role} tag") and report.seen.get(role, 0) == 0:
+                missing_text[role] = problem
     for role in ("origin", "robot"):
-        if role in seen:
+        if report.seen.get(role, 0):
             out.append(Check(f"{role} tag", True, f"id {ids[role]} ({t.family}) seen"))
         else:
+            text = missing_text.get(role, f"{role} tag (id {ids[role]}, {t.family}) not seen")
             out.append(
-                Check(
-                    f"{role} tag",
-                    False,
-                    f"id {ids[role]} ({t.family}) not seen: {fixes[role]}; check focus, "
-                    f"lighting and tags.{role}_id",
-                )
+                Check(f"{role} tag", False, f"{text}: {fixes[role]}; check focus and lighting")
             )
-    if problem:
-        out.append(Check("robot pose", False, problem))
+    for problem in report.problems:
+        if problem not in missing_text.values():
+            out.append(Check("tags", False, problem))
     return out
 
 

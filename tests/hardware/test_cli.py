@@ -138,10 +138,10 @@ def test_doctor_checks_camera_and_both_tags(device, tmp_path):
     result = run("doctor", "-p", device.port)
     assert result.exit_code == 1, result.output
     assert "ok   camera:" in result.stdout
-    assert re.search(
-        r"FAIL origin tag: id 0 \(tag36h11\) not seen: put the origin tag", result.stdout
-    )
-    assert re.search(r"FAIL robot tag: id 1 \(tag36h11\) not seen: put the robot", result.stdout)
+    origin = r"FAIL origin tag: origin tag \(id 0, tag36h11\) never seen in 3 frames: put"
+    assert re.search(origin, result.stdout), result.stdout
+    robot = r"FAIL robot tag: robot tag \(id 1, tag36h11\) never seen in 3 frames: put"
+    assert re.search(robot, result.stdout), result.stdout
     assert "2 problem(s) found" in result.stdout
 
 
@@ -162,3 +162,20 @@ def test_bad_input_gives_one_line(args, pattern):
     lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
     assert re.search(pattern, lines[0]), lines[0]
+
+
+def test_doctor_all_good_with_camera_frames(device, config, tmp_path):
+    from hsagait.rig import Pose
+    from hsagait.sim.camera import SimCamera
+
+    camera = SimCamera(config, None, None)  # type: ignore[arg-type]
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for i in range(3):
+        cv2.imwrite(str(frames / f"{i:03d}.png"), camera.render(Pose(0.2, 0.05, 0.3, 0), i))
+    (tmp_path / "hsagait.yaml").write_text(f"camera: {{device: {frames}}}\n")
+    result = run("doctor", "-p", device.port)
+    assert result.exit_code == 0, result.output
+    assert "ok   origin tag: id 0 (tag36h11) seen" in result.stdout
+    assert "ok   robot tag: id 1 (tag36h11) seen" in result.stdout
+    assert "all checks passed" in result.stdout
