@@ -38,6 +38,10 @@ CELLS = 8  # tag36h11: 6 data cells + a black border cell each side
 TEXELS_PER_CELL = 16
 
 
+_NORMALIZED_MAPS: dict[tuple[bytes, bytes, int, int], np.ndarray] = {}
+NOISE_MARGIN = 128  # px of extra noise field, so each frame can take a different window
+
+
 @dataclass(frozen=True)
 class SimFrame:
     """A rendered frame, its simulated time and the ground-truth pose it shows."""
@@ -137,6 +141,16 @@ class SimCamera:
         self.translation = -self.rotation @ centre
         self._robot_texture = _marker_texture(tags.robot_id)
         self._origin_texture = _marker_texture(tags.origin_id)
+        self._normals = self._normalized_map()
+        # Sensor noise: a seeded bank of noise fields; each frame adds a seeded window of one
+        # (drawing 0.9 million normals per frame would cost more than detecting the tags).
+        self._noise_bank = []
+        if noise > 0:
+            for k in range(2):
+                field = np.empty((self.height + NOISE_MARGIN, self.width + NOISE_MARGIN), np.int16)
+                cv2.setRNGSeed(int(self.seed) * 7919 + 17 + k)
+                cv2.randn(field, 0.0, noise)
+                self._noise_bank.append(field)
         self._occluded: dict[str, float] = {}
         self._last_t = -math.inf
         self.frames = 0
@@ -159,11 +173,22 @@ class SimCamera:
         out, _ = cv2.projectPoints(pts, rvec, self.translation, self.matrix, self.distortion)
         return out.reshape(-1, 2)
 
-    def _normalize(self, pixels: np.ndarray) -> np.ndarray:
-        import cv2
+    def _normalized_map(self) -> np.ndarray:
+        """Undistorted normalized coordinates of every pixel centre (H x W x 2), cached."""
+        key = (self.matrix.tobytes(), self.distortion.tobytes(), self.width, self.height)
+        cached = _NORMALIZED_MAPS.get(key)
+        if cached is None:
+            import cv2
 
-        out = cv2.undistortPoints(pixels.reshape(-1, 1, 2), self.matrix, self.distortion)
-        return out.reshape(-1, 2)
+            gx, gy = np.meshgrid(
+                np.arange(self.width, dtype=np.float64), np.arange(self.height, dtype=np.float64)
+            )
+            pixels = np.column_stack([gx.ravel(), gy.ravel()]).reshape(-1, 1, 2)
+            out = cv2.undistortPoints(pixels, self.matrix, self.distortion)
+            cached = out.reshape(self.height, self.width, 2)
+            _NORMALIZED_MAPS.clear()  # one camera model at a time is plenty
+            _NORMALIZED_MAPS[key] = cached
+        return cached
 
     def _plane_to_normalized(self, height: float) -> np.ndarray:
         """Homography from normalized image points to table (x, y) on ``z = height``."""
@@ -248,10 +273,7 @@ class SimCamera:
             cv2.fillConvexPoly(big, np.round(poly * 16).astype(np.int32), BODY, cv2.LINE_AA, 4)
         # Texture coordinates of every pixel centre of the ROI (exact lens model), then
         # bilinearly up-sampled to the sub-samples (the map is smooth at this scale).
-        gx, gy = np.meshgrid(
-            np.arange(x0, x1, dtype=np.float64), np.arange(y0, y1, dtype=np.float64)
-        )
-        normalized = self._normalize(np.column_stack([gx.ravel(), gy.ravel()]))
+        normalized = self._normals[y0:y1, x0:x1].reshape(-1, 2)
         n_tex = texture.shape[0]
         scale = n_tex / patch
         to_texture = np.array(
@@ -319,15 +341,12 @@ class SimCamera:
         gain = 1.0 + self.lighting * (
             0.7 * math.sin(2 * math.pi * t / 11.0 + self.seed) + 0.3 * rng.uniform(-1.0, 1.0)
         )
-        frame = np.empty((self.height, self.width), np.uint8)
-        if self.noise > 0:
-            noise = np.empty((self.height, self.width), np.int16)
-            cv2.setRNGSeed(int(rng.integers(0, 2**31 - 1)))
-            cv2.randn(noise, 0.0, self.noise)
-            scaled = cv2.convertScaleAbs(image, alpha=gain)
-            cv2.add(scaled, noise, dst=frame, dtype=cv2.CV_8U)
-        else:
-            cv2.convertScaleAbs(image, dst=frame, alpha=gain)
+        frame = cv2.convertScaleAbs(image, alpha=gain)
+        if self._noise_bank:
+            field = self._noise_bank[int(rng.integers(len(self._noise_bank)))]
+            dy, dx = (int(v) for v in rng.integers(0, NOISE_MARGIN, 2))
+            window = field[dy : dy + self.height, dx : dx + self.width]
+            frame = cv2.add(frame, window, dtype=cv2.CV_8U)
         return frame
 
     # -- frame source ---------------------------------------------------------------------

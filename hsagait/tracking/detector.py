@@ -17,6 +17,12 @@ import numpy as np
 from hsagait.config import TagsConfig
 from hsagait.errors import TrackingError
 
+# Gaussian pre-blur (px) of the image the detector thresholds to find quads. Sensor noise
+# otherwise breaks the flat table into thousands of tiny segments (a 1280 x 720 frame with
+# 1.5 grey levels of noise takes ~145 ms at decimate 1 without it, ~35 ms with it). Corner
+# precision does not suffer: the tracker refits the edges on the raw image (refine.py).
+QUAD_SIGMA = 0.8
+
 _local = threading.local()
 _keep_alive: list[Any] = []  # never destroyed: see the module docstring
 _keep_lock = threading.Lock()
@@ -64,7 +70,11 @@ def apriltag_detector(family: str, decimate: float, threads: int) -> Any:
                 f"pupil-apriltags is not installed ({exc}); pip install pupil-apriltags"
             ) from None
         detector = pupil_apriltags.Detector(
-            families=family, nthreads=threads, quad_decimate=decimate, refine_edges=1
+            families=family,
+            nthreads=threads,
+            quad_decimate=decimate,
+            quad_sigma=QUAD_SIGMA,
+            refine_edges=1,
         )
         cache[key] = detector
         with _keep_lock:

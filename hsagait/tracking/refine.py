@@ -47,7 +47,9 @@ def refine_corners(
         return None
     reach = 0.45 * cell
     offsets = np.arange(-reach, reach + 1e-9, STEP)
-    lines = []
+    ends = max(round(0.6 / STEP), 1)
+    h, w = image.shape[:2]
+    edge_points = []
     blurs = []
     for i in range(4):
         a, b = corners[i], corners[(i + 1) % 4]
@@ -60,13 +62,11 @@ def refine_corners(
         base = a + fractions[:, None] * (b - a)
         xs = base[:, None, 0] + offsets[None, :] * normal[0]
         ys = base[:, None, 1] + offsets[None, :] * normal[1]
-        h, w = image.shape[:2]
         if xs.min() < 1 or ys.min() < 1 or xs.max() > w - 2 or ys.max() > h - 2:
             return None
         profiles = _bilinear(image, xs, ys)
-        ends = max(round(0.6 / STEP), 1)
-        dark = np.median(profiles[:, :ends])
-        bright = np.median(profiles[:, -ends:])
+        dark = float(profiles[:, :ends].mean())
+        bright = float(profiles[:, -ends:].mean())
         if bright - dark < 20:
             return None  # no contrast: not a clean border edge
         fraction = np.clip((profiles - dark) / (bright - dark), -0.25, 1.25)
@@ -77,9 +77,14 @@ def refine_corners(
         # For a Gaussian-blurred step, the integral of f (1 - f) is sigma / sqrt(pi).
         inside = np.clip(fraction, 0.0, 1.0)
         blurs.append(float(np.median((inside * (1 - inside)).sum(axis=1))) * STEP * np.sqrt(np.pi))
-        points = base + position[:, None] * normal[None, :]
-        normalized = model.normalize(points)
-        lines.append(_fit_line(normalized))
+        edge_points.append(base + position[:, None] * normal[None, :])
+    # One undistortion call for all edges (lens distortion bends the straight edges).
+    normalized = model.normalize(np.vstack(edge_points))
+    lines = []
+    first = 0
+    for pts in edge_points:
+        lines.append(_fit_line(normalized[first : first + len(pts)]))
+        first += len(pts)
     out = np.empty((4, 2))
     for i in range(4):
         # Corner i joins the edge before it (i-1 -> i) and the edge after it (i -> i+1).
@@ -105,15 +110,16 @@ def _fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Total-least-squares line (point, unit direction), with one round of outlier rejection."""
     keep = np.ones(len(points), bool)
     for _ in range(2):
-        centre = points[keep].mean(axis=0)
-        _, _, vt = np.linalg.svd(points[keep] - centre)
-        direction = vt[0]
-        normal = np.array([-direction[1], direction[0]])
-        distance = (points - centre) @ normal
-        spread = np.std(distance[keep])
-        keep = np.abs(distance) <= max(3 * spread, 1e-9)
+        sel = points[keep]
+        centre = sel.mean(axis=0)
+        d = sel - centre
+        sxx, syy, sxy = float(d[:, 0] @ d[:, 0]), float(d[:, 1] @ d[:, 1]), float(d[:, 0] @ d[:, 1])
+        angle = 0.5 * np.arctan2(2 * sxy, sxx - syy)  # principal axis of the 2 x 2 scatter
+        direction = np.array([np.cos(angle), np.sin(angle)])
+        distance = (points - centre) @ np.array([-direction[1], direction[0]])
+        spread = float(np.std(distance[keep]))
+        keep = np.abs(distance) <= max(3 * spread, 1e-12)
         if keep.sum() < 4:
-            keep = np.ones(len(points), bool)
             break
     return centre, direction
 

@@ -9,8 +9,10 @@ intersect the robot tag's corner rays with the plane ``z = tags.robot_height`` (
 and heading; ``tags.robot_offset`` moves that to the robot's tracking point.
 
 Per measurement (:class:`TrackedPoseSource`): ``tags.frames_per_measurement`` good frames,
-outliers rejected against the median, combined into one :class:`~hsagait.rig.Pose` whose
-``quality`` (0-1) falls with rejected or missed frames, spread and weak detections. A tag
+outliers rejected against the median, averaged into one :class:`~hsagait.rig.Pose` stamped
+with the frames' mean time (a robot still settling after a gait moves during the frames;
+``search.settle_time`` lets it come to rest first). Its ``quality`` (0-1) falls with
+rejected or missed frames, spread and weak detections. A tag
 that stays missing for ``tags.lost_tag_timeout`` seconds of frame time raises
 :class:`~hsagait.errors.TagNotVisible` naming the tag, how long it was missing and what to
 check.
@@ -38,7 +40,7 @@ ORIGIN_JUMP_PX = 2.0  # a corner moving this far means the camera (or the origin
 MAX_FIT_RESIDUAL = 0.002  # m; a robot tag whose corners fit its square worse is refused
 SHARP_EDGE = 35.0  # grey levels per pixel; in-focus tag edges are steeper than this
 MAX_BLUR_PX = 1.1  # Gaussian sigma of the tag edges beyond which a frame is refused
-ACQUIRE_DECIMATE = 2.0  # decimation of the whole-frame search for lost tags
+ACQUIRE_DECIMATE = 3.0  # decimation of the whole-frame search for lost tags
 ALL_FAMILIES = ("tag36h11", "tag25h9", "tag16h5", "tagStandard41h12", "tagCircle21h7")
 
 
@@ -155,8 +157,8 @@ class Tracker:
                     found[role] = s
                     seen.append(s)
         if len(found) < 2:
-            # Search the whole frame coarsely (decimated: fast), then detect each tag found
-            # again at full resolution in a window around it.
+            # Search the whole frame decimated (fast); the corners are still good to a fraction
+            # of a pixel (the detector refines edges at full resolution, and so do we).
             self.full_frame_detections += 1
             seen = self.finder.detect(image)
             found = {}
@@ -164,15 +166,6 @@ class Tracker:
                 for role, tag_id in self.ids.items():
                     if s.tag_id == tag_id:
                         found[role] = s
-            for role, coarse in list(found.items()):
-                if self.finder is self.detector:
-                    break
-                precise = [
-                    s
-                    for s in self.detector.detect(image, self._window(coarse, image.shape))
-                    if s.tag_id == coarse.tag_id
-                ]
-                found[role] = precise[0] if precise else coarse
         self._last = dict(found)
         return found, seen
 
@@ -273,7 +266,7 @@ def combine(poses: list[FramePose], frames_read: int) -> Combined:
     spread = float(np.sqrt(np.mean((xs[keep] - x) ** 2 + (ys[keep] - y) ** 2)))
     frame_quality = float(np.mean([p.quality for p in inliers]))
     quality = frame_quality * (len(inliers) / max(frames_read, 1)) * math.exp(-spread / 0.001)
-    t = max(p.t for p in poses)
+    t = float(np.mean([p.t for p in inliers]))  # the mean pose is the pose at the mean time
     return Combined(Pose(x, y, theta, t, quality), len(inliers), len(poses) - len(inliers), spread)
 
 

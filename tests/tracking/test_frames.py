@@ -129,7 +129,7 @@ def test_camera_that_ignores_the_requested_rate(monkeypatch, camera) -> None:  #
 
 
 def test_stale_frame_is_refused(monkeypatch, camera) -> None:  # type: ignore[no-untyped-def]
-    patch_capture(monkeypatch, stall_after=3)
+    made = patch_capture(monkeypatch, stall_after=3)
     source = CameraSource(camera, device=0)
     try:
         time.sleep(0.3)  # the camera stalled after its third frame
@@ -140,6 +140,7 @@ def test_stale_frame_is_refused(monkeypatch, camera) -> None:  # type: ignore[no
         with pytest.raises(TrackingError, match=r"stale frame refused"):
             source.read()  # a stale frame is never handed out, however often one asks
     finally:
+        made[0].released.set()  # the stalled camera finally gives up, as a real one times out
         source.close()
 
 
