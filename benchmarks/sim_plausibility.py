@@ -4,8 +4,8 @@ Run: python benchmarks/sim_plausibility.py [--seeds N]  (about a minute on 2 cor
 
 Prints, all at 0.1 s steps on the packaged default config (noise 1, variation 0.2):
 1. the hand-crafted gait (gaits/handcrafted.yaml) on N robots (seeds);
-2. the paper's search (Algorithm 1, the six reward presets) on N robots, and random
-   primitive-pair gaits for comparison;
+2. the paper's search (Algorithm 1, the six reward presets, a fresh rig per preset as
+   `hsagait search --reward all` does) on N robots, and random primitive-pair gaits;
 3. the spread of 10 repeated evaluations of the same gait;
 4. the same gaits on the same robot after 2 simulated hours of wear;
 5. the hand-crafted gait at 0.1 s and at 0.25 s steps.
@@ -126,10 +126,9 @@ def main() -> None:
     found: dict[str, Gait] = {}
     for seed in range(args.seeds):
         config = base.with_sim(seed=seed)
-        rig = make_sim_rig(config)
-        driver = SearchDriver(rig, config)
         for name in PRESETS:
-            gait = driver.run(name)
+            rig = make_sim_rig(config)  # a fresh robot per preset, as `search --reward all`
+            gait = SearchDriver(rig, config).run(name)
             mean, std = measure(rig, gait)
             if seed == 0:
                 found[name] = gait
@@ -137,6 +136,10 @@ def main() -> None:
                 f"   seed {seed} {name:10s} {fmt(mean)}  (std x {std[0]:.2f})  "
                 f"{describe_pairs(gait.legs or {})}"
             )
+    print("   the forward gait found on seed 0, played on other robots:")
+    for seed in range(1, args.seeds):
+        mean, _ = measure(make_sim_rig(base.with_sim(seed=seed)), found["forward"])
+        print(f"     seed {seed}: {fmt(mean)}")
     rng = np.random.default_rng(7)
     rig = make_sim_rig(base)
     sample = []
