@@ -90,3 +90,26 @@ def test_play_on_the_simulator_prints_a_velocity_table(repo, tmp_path, monkeypat
     # The hand-crafted gait walks forward on the simulated robot, at mm/s.
     assert x_bl > 0 and 0.3 < x_mm < 30
     assert x_mm == pytest.approx(1000 * x_bl * 0.15 / (11 * 0.1), rel=0.02)
+
+
+def test_sigterm_unwinds_like_ctrl_c(repo, tmp_path):
+    """SIGTERM during a run ends it through the normal clean-up path (servos parked)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    (tmp_path / "hsagait.yaml").write_text("sim: {pose: truth, realtime: true}\n")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hsagait", "play", str(repo / "gaits" / "handcrafted.yaml")],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(2.5)  # import + start; the realtime run takes 11 s
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=20)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    assert "interrupted: stopped, robot left safe" in err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import signal
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,7 @@ from hsagait.errors import HsagaitError
 
 
 class _Group(TyperGroup):
-    """Turns every :class:`HsagaitError` into one line on stderr and exit code 1."""
+    """Every :class:`HsagaitError` becomes one line on stderr and exit 1; Ctrl-C exits 130."""
 
     def invoke(self, ctx: Any) -> Any:
         try:
@@ -23,6 +24,10 @@ class _Group(TyperGroup):
         except HsagaitError as exc:
             common.err_console.print(f"error: {exc}", markup=False, soft_wrap=True)
             raise typer.Exit(1) from None
+        except KeyboardInterrupt:
+            # Commands park the robot in their own `finally`; this only reports it.
+            common.err_console.print("interrupted: stopped, robot left safe", soft_wrap=True)
+            raise typer.Exit(130) from None
 
 
 app = typer.Typer(
@@ -86,5 +91,12 @@ def _register() -> None:
 _register()
 
 
+def _terminate(signum: int, frame: object) -> None:
+    # SIGTERM (a closed terminal, `kill`) unwinds like Ctrl-C, so every `finally` that parks
+    # the servos and closes the search log runs; the firmware watchdog covers `kill -9`.
+    raise KeyboardInterrupt
+
+
 def main() -> None:
+    signal.signal(signal.SIGTERM, _terminate)
     app()
