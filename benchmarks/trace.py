@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import time
 from pathlib import Path
 
@@ -50,6 +51,16 @@ def run_one(config, path, library, hours: float, mode: str):  # type: ignore[no-
         return result, time.perf_counter() - t0
     finally:
         rig.close()
+
+
+def _short(reason: str | None) -> str:
+    """A stop reason for a table cell."""
+    if reason is None:
+        return "-"
+    wall = re.match(r"robot at \(([^)]*)\) came within", reason)
+    if wall:
+        return f"cage margin at ({wall.group(1)})"
+    return reason if len(reason) <= 60 else reason[:57] + "..."
 
 
 def main() -> None:
@@ -100,7 +111,7 @@ def main() -> None:
                     str(s.corrections),
                     str(s.correction_cycles),
                     f"{wall:.1f}",
-                    "-" if s.stopped is None else s.stopped[:60],
+                    _short(s.stopped),
                 )
             )
         png = args.plots / f"trace-n-{'fresh' if hours == 0 else 'worn'}.png"
