@@ -108,6 +108,20 @@ def test_any_16_state_vector_plays_and_bad_vectors_are_refused(config):
         rig.robot.apply(NEUTRAL)
 
 
+def test_relax_softens_the_legs_and_close_leaves_them_neutral(config):
+    rig = rig_for(config, noise=0.0)
+    world = rig.extras["world"]
+    kp = world.model.actuator_gainprm[:, 0].copy()
+    hold(rig, leg_states(config, dict.fromkeys(config.legs, "extend")))
+    rig.robot.relax()
+    assert np.all(world.model.actuator_gainprm[:, 0] < 0.5 * kp)
+    np.testing.assert_array_equal(world.states, NEUTRAL)
+    rig.robot.apply(leg_states(config, {"A": "contract"}))
+    np.testing.assert_allclose(world.model.actuator_gainprm[:, 0], kp, rtol=1e-3)  # a little wear
+    rig.close()
+    np.testing.assert_array_equal(world.states, NEUTRAL)
+
+
 # --- the HSA mapping in the physics -------------------------------------------------------
 
 
