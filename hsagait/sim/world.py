@@ -1,8 +1,9 @@
 """The MuJoCo world: model, physics stepping, servo targets, noise, tether and cage.
 
 One :class:`SimWorld` is one simulated robot in its cage. The robot, clock and pose source of
-the sim rig are thin views on it. Physics time is an integer count of timesteps, so clock
-deadlines (k * step_delay) land exactly and runs are bit-reproducible.
+the sim rig are thin views on it. Physics advances in whole timesteps (4 ms); the clock reports
+the time slept to, so deadlines that are multiples of the timestep (k x 0.1 s) land exactly.
+Everything random is drawn from generators seeded by ``sim.seed``: runs are bit-reproducible.
 """
 
 from __future__ import annotations
