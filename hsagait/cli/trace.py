@@ -18,6 +18,7 @@ from hsagait.trace.paths import (
     Polyline,
     check_in_workspace,
     check_placement,
+    known_letters,
     letter,
     load_path,
     path_length,
@@ -186,7 +187,9 @@ def _report(result: TraceResult, label: str, plot_path: Path, config: RobotConfi
 @trace_app.command("letter")
 def letter_cmd(
     ctx: typer.Context,
-    name: str = typer.Argument(..., help="Letter to trace, e.g. N."),
+    name: str = typer.Argument(
+        ..., help=f"Letter to trace: {', '.join(known_letters())} (case does not matter)."
+    ),
     size: float = typer.Option(
         DEFAULT_LETTER_HEIGHT, "--size", help="Letter height in metres (the N is 0.75 as wide)."
     ),
