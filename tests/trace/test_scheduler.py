@@ -199,3 +199,21 @@ def test_start_too_close_to_the_wall_is_refused_before_moving(config, library):
     with pytest.raises(TraceError, match="trace not started"):
         trace_closed_loop(rig, ((0.0, 0.0), (0.1, 0.0)), library)
     assert motion.played == []
+
+
+def test_ctrl_c_mid_trace_leaves_neutral_and_saves_the_log(config, library, tmp_path):
+    rig, _ = fake_rig(config)
+    clock = rig.clock
+    original = clock.sleep_until
+
+    def interrupted(t: float) -> None:
+        if t > 5.0:
+            raise KeyboardInterrupt
+        original(t)
+
+    clock.sleep_until = interrupted  # type: ignore[method-assign]
+    log = tmp_path / "interrupted.csv"
+    with pytest.raises(KeyboardInterrupt):
+        trace_closed_loop(rig, ((0.0, 0.0), (0.2, 0.0)), library, log_path=log)
+    assert rig.robot.applied[-1] == NEUTRAL
+    assert len(read_log_csv(log)) >= 2
