@@ -99,4 +99,4 @@ sim:
   noise: 1.0          # scale of per-evaluation contact and friction variation
   tether: false       # tether drag that grows toward the cage edge
   realtime: false     # pace the simulation to wall time
-  pose: truth         # tracker (rendered camera + AprilTag) or truth (ground-truth pose)
+  pose: tracker       # tracker (rendered camera + AprilTag tracker, as in the lab) or truth

@@ -111,6 +111,23 @@ def edge_strength(image: np.ndarray, window: tuple[int, int, int, int] | None = 
     return float(np.percentile(np.hypot(gx, gy), 99.9)) / 8.0
 
 
+def _clear_of_edges(
+    sighting: TagSighting, window: tuple[int, int, int, int], shape: tuple[int, ...]
+) -> bool:
+    """Whether a tag found in a window lies well inside it (a tag cut by the window's edge
+    can still decode, with a corner pixels off); the image's own edges do not count."""
+    x0, y0, x1, y1 = window
+    h, w = shape[:2]
+    margin = 0.3 * sighting.side_px
+    lo, hi = sighting.corners.min(axis=0), sighting.corners.max(axis=0)
+    return (
+        (x0 == 0 or lo[0] - x0 >= margin)
+        and (y0 == 0 or lo[1] - y0 >= margin)
+        and (x1 == w or x1 - hi[0] >= margin)
+        and (y1 == h or y1 - hi[1] >= margin)
+    )
+
+
 class Tracker:
     """Turns frames into :class:`FrameResult` (one detector per thread; windows between frames)."""
 
@@ -152,8 +169,9 @@ class Tracker:
         seen: list[TagSighting] = []
         for role, last in self._last.items():
             self.window_detections += 1
-            for s in self.detector.detect(image, self._window(last, image.shape)):
-                if s.tag_id == self.ids[role]:
+            window = self._window(last, image.shape)
+            for s in self.detector.detect(image, window):
+                if s.tag_id == self.ids[role] and _clear_of_edges(s, window, image.shape):
                     found[role] = s
                     seen.append(s)
         if len(found) < 2:

@@ -236,3 +236,18 @@ def test_camera_moved_restarts_the_table_frame(config) -> None:  # type: ignore[
 def frames_of(camera: SimCamera, poses: list[Pose]) -> Iterator[Frame]:
     for i, p in enumerate(poses):
         yield Frame(camera.render(p, i), i / 15)
+
+
+def test_a_tag_cut_by_the_search_window_is_searched_for_again(config) -> None:  # type: ignore[no-untyped-def]
+    # Two frames of the benchmark: the robot jumped so far that its tag lies on the edge of
+    # the window searched around its last position; decoded there, one corner is 3 px off.
+    camera = SimCamera(config, None, None)  # type: ignore[arg-type]
+    tracker = Tracker(config)
+    first, second = Pose(0.364, 0.2164, -0.976, 0), Pose(0.2906, 0.2422, -2.655, 0)
+    tracker.process(Frame(camera.render(first, 342), 0.0))
+    searches = tracker.full_frame_detections
+    result = tracker.process(Frame(camera.render(second, 343), 1 / 15))
+    assert result.pose is not None
+    assert math.hypot(result.pose.x - second.x, result.pose.y - second.y) < 0.15e-3
+    assert abs(wrap_angle(result.pose.theta - second.theta)) < math.radians(0.05)
+    assert tracker.full_frame_detections == searches + 1
