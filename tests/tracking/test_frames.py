@@ -198,3 +198,29 @@ def test_bad_sources(tmp_path: Path, config) -> None:  # type: ignore[no-untyped
     (tmp_path / "broken.mp4").write_bytes(b"not a video")
     with pytest.raises(TrackingError, match=r"cannot open as a video"):
         open_frame_source(str(tmp_path / "broken.mp4"), config.camera)
+
+
+def test_camera_tracker_through_a_patched_capture(monkeypatch, config) -> None:  # type: ignore[no-untyped-def]
+    """The hardware path end to end: rendered frames replayed through a fake VideoCapture."""
+    from hsagait.rig import Pose
+    from hsagait.sim.camera import SimCamera
+    from hsagait.tracking import open_camera_tracker
+
+    truth = Pose(0.5, -0.12, 2.5, 0.0)
+    bgr = cv2.cvtColor(SimCamera(config, None, None).render(truth, 0), cv2.COLOR_GRAY2BGR)  # type: ignore[arg-type]
+
+    class Replay(FakeCapture):
+        def read(self) -> tuple[bool, np.ndarray | None]:
+            time.sleep(1.0 / self.fps)
+            self.count += 1
+            return True, bgr
+
+    monkeypatch.setattr(cv2, "VideoCapture", lambda spec: Replay(spec, fps=config.camera.fps))
+    poses = open_camera_tracker(config)
+    try:
+        pose = poses.pose()
+    finally:
+        poses.close()
+    assert abs(pose.x - truth.x) < 0.5e-3 and abs(pose.y - truth.y) < 0.5e-3
+    assert abs(pose.theta - truth.theta) < 0.002
+    assert pose.t <= time.monotonic()
