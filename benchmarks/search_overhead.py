@@ -13,6 +13,11 @@ Two pacings are measured:
   and physics is advanced to it, so every millisecond spent measuring, logging or computing
   between evaluations adds to the wall time exactly as on the real robot.
 
+With ``--pose tracker`` the pose comes from rendered camera frames through the AprilTag
+tracker; the simulated camera advances the simulator's own clock while it collects
+``tags.frames_per_measurement`` frames at ``camera.fps`` (the robot standing still, as on
+hardware), so use ``--pacing sim`` there (the wall-driven clock does not drive the camera).
+
     python benchmarks/search_overhead.py [--evaluations 196] [--cycles 3] [--pose truth]
 """
 
@@ -20,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import tempfile
 import time
 from pathlib import Path
@@ -27,7 +33,7 @@ from pathlib import Path
 from hsagait.config import load_config
 from hsagait.gait import neutral_pairs
 from hsagait.reward import preset
-from hsagait.rig import Rig
+from hsagait.rig import Rig, make_rig
 from hsagait.search import SearchEvent
 from hsagait.searchrun import SearchPlan, run_search
 
@@ -57,11 +63,14 @@ class _Stop(Exception):
     pass
 
 
-def run(pacing: str, evaluations: int, cycles: int, step_delay: float, pose: str) -> dict:
-    from hsagait.sim import make_sim_rig
-
+def run(
+    pacing: str, evaluations: int, cycles: int, step_delay: float, pose: str, frames: int | None
+) -> dict:
     config = load_config(search_cwd=False).with_sim(realtime=pacing == "sim", pose=pose)
-    rig: Rig = make_sim_rig(config)
+    if frames is not None:
+        tags = dataclasses.replace(config.tags, frames_per_measurement=frames)
+        config = dataclasses.replace(config, tags=tags)
+    rig: Rig = make_rig(config)  # pose "tracker": rendered frames through the AprilTag tracker
     if pacing == "wall":
         rig.clock = WallDrivenClock(rig.extras["world"])
     tmp = Path(tempfile.mkdtemp(prefix="hsagait-overhead-"))
@@ -103,12 +112,19 @@ def main() -> None:
     parser.add_argument("--step-delay", type=float, default=0.1)
     parser.add_argument("--pose", choices=("truth", "tracker"), default="truth")
     parser.add_argument("--pacing", choices=("sim", "wall", "both"), default="both")
+    parser.add_argument(
+        "--frames", type=int, default=None, help="override tags.frames_per_measurement"
+    )
     args = parser.parse_args()
     pacings = ("sim", "wall") if args.pacing == "both" else (args.pacing,)
-    rows = [run(p, args.evaluations, args.cycles, args.step_delay, args.pose) for p in pacings]
+    rows = [
+        run(p, args.evaluations, args.cycles, args.step_delay, args.pose, args.frames)
+        for p in pacings
+    ]
     print(
         f"search overhead: {args.evaluations} evaluations x {args.cycles} cycles x 3 steps x "
         f"{args.step_delay:g} s, pose source {args.pose}"
+        + (f", {args.frames} frame(s) per measurement" if args.frames else "")
     )
     print(f"{'pacing':<8}{'evals':>7}{'motion s':>11}{'wall s':>10}{'wall/motion':>13}")
     for r in rows:
