@@ -228,7 +228,9 @@ so a 55 mm tag spans about 46 px and one pixel is about 1.1 mm on the table. Pos
 the robot's tracking point on the plane of its tag, 60 mm above the table. Errors grow with
 the distance from the origin tag (which sits just outside the cage's -x wall), since the
 table frame's rotation comes from that one small tag; its corners are averaged over the
-frames seen so far. "camera.tilt 0" shows why the mount tilt belongs in the config: a
+frames seen so far. What remains is systematic (the origin tag's residual corner bias), so
+averaging 3 frames per measurement (on the first half of the poses) narrows the spread and
+the maximum but not the RMS. "camera.tilt 0" shows why the mount tilt belongs in the config: a
 half-degree tilt that the tracker does not know warps the far side of the cage by
 millimetres. Speeds are CPU time (`time.process_time`), so other load on the machine does
 not count against them."""
