@@ -123,3 +123,43 @@ def test_calibrate_tags_with_a_wrong_id(tmp_path: Path, config) -> None:  # type
     wrong = invoke("calibrate", "tags", "--source", str(folder))
     assert wrong.exit_code == 1
     assert "robot tag (id 5, tag36h11) never seen in 2 frames; tags seen: 1" in wrong.output
+
+
+def test_calibrate_camera_from_a_live_camera(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Views collected from a (patched) camera device while the board moves in front of it."""
+    import time
+
+    matrix = np.array([[1005.0, 0, 640.0], [0, 1005.0, 360.0], [0, 0, 1]])
+    views = board_views(
+        BoardSpec(), matrix, np.array([-0.05, 0.01, 0, 0, 0]), (1280, 720), 6, seed=8
+    )
+    frames = [cv2.cvtColor(v, cv2.COLOR_GRAY2BGR) for v in views]
+
+    class Camera:
+        def __init__(self, spec: object) -> None:
+            self.count = 0
+
+        def isOpened(self) -> bool:  # OpenCV spells it so
+            return True
+
+        def set(self, prop: int, value: float) -> bool:
+            return True
+
+        def get(self, prop: int) -> float:
+            return 15.0 if prop == cv2.CAP_PROP_FPS else 0.0
+
+        def read(self) -> tuple[bool, np.ndarray]:
+            time.sleep(1 / 15)
+            self.count += 1
+            return True, frames[(self.count // 3) % len(frames)]  # the board moves every 3 frames
+
+        def release(self) -> None:
+            pass
+
+    monkeypatch.setattr(cv2, "VideoCapture", Camera)
+    result = invoke("calibrate", "camera", "--source", "0", "--views", "6", "--interval", "0.15")
+    assert result.exit_code == 0, result.output
+    data = yaml.safe_load((tmp_path / "hsagait.yaml").read_text())
+    assert data["camera"]["fx"] == pytest.approx(1005.0, rel=0.01)
