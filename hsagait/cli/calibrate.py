@@ -207,7 +207,8 @@ def tags(
         a, b = (math.degrees(v) for v in report.tilt)
         ca, cb = (math.degrees(v) for v in config.camera.tilt)
         common.console.print(
-            f"camera tilt from the origin tag (rough, about +-1 deg): {a:+.2f}, {b:+.2f} deg "
+            f"camera tilt from the origin tag (rough, about +-0.3 deg): {a:+.2f}, {b:+.2f} deg "
+            f"= [{report.tilt[0]:.4f}, {report.tilt[1]:.4f}] rad "
             f"(camera.tilt is {ca:+.2f}, {cb:+.2f} deg)"
         )
     if report.pose is not None:
