@@ -4,14 +4,16 @@ Run: python benchmarks/trace.py [--gaits gaits] [--hours 2] [--size 0.3] [--seed
      [--plots docs/img] [--markdown]
 
 For each robot (fresh, then the same seed aged by ``--hours`` simulated hours of wear with
-``SimRobot.age``) and each mode (closed loop, open loop), a fresh simulated robot is set down
-at the N's first point facing along its first stroke (as an operator would place it), and the
-N — centred in the cage — is traced with the library in ``--gaits``. Prints one row per run:
-RMS and max cross-track error, final position error, duration (simulated seconds),
-corrective gaits (count and cycles), wall time, and whether the run stopped early (e.g. at the
-cage margin). Writes one PNG per robot with the target, closed- and open-loop paths.
-Errors are of the ground-truth pose (the sim's pose source is the ground truth unless
-``sim.pose: tracker`` is configured).
+``SimRobot.age``) and each mode (closed loop with and without lookahead; open loop with the
+primary-only and the model plan), a fresh simulated robot is set down at the N's first point
+facing along its first stroke (as an operator would place it), and the N, centred in the
+cage, is traced with the library in ``--gaits``. Prints one row per run: RMS and max
+cross-track error, final position error, the share of the path's length covered, duration
+(simulated seconds), corrective gaits (count and cycles), wall time, and whether the run
+stopped early (e.g. at the cage margin). Writes one PNG per robot with the target, the
+closed-loop and the (primary-only) open-loop paths. Errors are of the pose the tracer used
+(the default config measures the simulated robot through the rendered camera and the
+AprilTag tracker, ``sim.pose: tracker``).
 """
 
 from __future__ import annotations
@@ -24,10 +26,19 @@ from pathlib import Path
 
 from hsagait.config import load_config
 from hsagait.rig import make_rig
-from hsagait.trace import TraceStopped, letter, load_library, trace_closed_loop, trace_open_loop
+from hsagait.trace import (
+    TraceResult,
+    TraceStopped,
+    letter,
+    load_library,
+    trace_closed_loop,
+    trace_open_loop,
+)
 from hsagait.trace.log import PoseLog
 from hsagait.trace.paths import check_in_workspace, place
 from hsagait.trace.plots import plot_trace
+from hsagait.trace.scheduler import ClosedLoop
+from hsagait.trace.segments import TRANSLATE
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -41,8 +52,8 @@ def run_one(config, path, library, hours: float, mode: str):  # type: ignore[no-
         rig.extras["world"].place(path[0], heading)
         t0 = time.perf_counter()
         try:
-            if mode in ("open", "primary"):
-                plan = "model" if mode == "open" else "primary"
+            if mode in ("open", "model"):
+                plan = "primary" if mode == "open" else "model"
                 result = trace_open_loop(rig, path, library, plan=plan)
             else:
                 result = trace_closed_loop(rig, path, library, lookahead=mode == "closed")
@@ -51,6 +62,31 @@ def run_one(config, path, library, hours: float, mode: str):  # type: ignore[no-
         return result, time.perf_counter() - t0
     finally:
         rig.close()
+
+
+MODES = {
+    "closed": "closed loop",
+    "paper": "closed, no lookahead",
+    "open": "open loop",
+    "model": "open loop, model plan",
+}
+
+
+def covered(result: TraceResult) -> float:
+    """Fraction of the path's length the run got through before it ended (or stopped)."""
+    segments = result.segments
+    rows = [r for r in result.log.rows if r.phase == "path"]
+    strokes = [i for i, s in enumerate(segments) if s.kind == TRANSLATE and s.phase == "path"]
+    total = sum(segments[i].length for i in strokes)
+    if not rows or total == 0:
+        return 0.0
+    last = rows[-1]
+    done = sum(segments[i].length for i in strokes if i < last.segment)
+    seg = segments[last.segment]
+    if seg.kind == TRANSLATE:
+        along = ClosedLoop.translation_errors(seg)(last.pose)[0] * seg.direction
+        done += min(max(along, 0.0), seg.length)
+    return done / total
 
 
 def _short(reason: str | None) -> str:
@@ -85,6 +121,7 @@ def main() -> None:
         "RMS xtrack mm",
         "max xtrack mm",
         "final err mm",
+        "covered %",
         "duration s",
         "corrections",
         "corr. cycles",
@@ -94,12 +131,11 @@ def main() -> None:
     rows = []
     for label, hours in (("fresh", 0.0), (f"worn {args.hours:g} h", args.hours)):
         logs: list[tuple[str, PoseLog]] = []
-        for mode in ("closed", "paper", "open", "primary"):
+        for mode, name in MODES.items():
             result, wall = run_one(config, path, library, hours, mode)
             s = result.summary
-            name = {"closed": "closed loop", "paper": "closed, no lookahead"}.get(mode, s.mode)
             if mode in ("closed", "open"):
-                logs.append((s.mode, result.log))
+                logs.append((name, result.log))
             rows.append(
                 (
                     label,
@@ -107,6 +143,7 @@ def main() -> None:
                     f"{1000 * s.rms_cross_track:.1f}",
                     f"{1000 * s.max_cross_track:.1f}",
                     f"{1000 * s.final_error:.1f}",
+                    f"{100 * covered(result):.0f}",
                     f"{s.duration:.0f}",
                     str(s.corrections),
                     str(s.correction_cycles),

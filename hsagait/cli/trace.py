@@ -47,10 +47,11 @@ CHECK_OPTION = typer.Option(
     None, "--check-every", help="Gait cycles between drift checks (default: config, 4)."
 )
 PLAN_OPTION = typer.Option(
-    "model",
+    "primary",
     "--plan",
-    help="Open loop only. model: the scheduler run on the stored mean velocities (drift "
-    "included), played blind; primary: primary gaits only, drift ignored.",
+    help="Open loop only. primary: primary gaits for the cycles their stored speed needs, "
+    "drift ignored (the paper's); model: the closed-loop scheduler run on the stored mean "
+    "velocities, drift included, then played blind.",
 )
 LOOKAHEAD_OPTION = typer.Option(
     True,
@@ -113,7 +114,7 @@ def _run(
     check_placement(placement)
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     if plan not in PLANS:
-        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'model' or 'primary'")
+        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'primary' or 'model'")
     needed = PRIMARY_GAITS if open_loop and plan == "primary" else GAIT_NAMES
     library = load_library(gaits, config, needed)
     if open_loop:

@@ -4,13 +4,13 @@ the safety stops still apply, but no reading changes what is played.
 
 Two plans, both made from the first pose reading, the path and the stored velocities alone:
 
-- ``model`` (default): the closed-loop scheduler run against a model robot that moves by each
-  gait's stored mean velocity (x, y, theta per cycle, drift included). The sequence it
-  produces — primary gaits plus the corrections the model predicts — is then played blind.
-  It cancels the drift the stored velocities know about, and nothing else.
-- ``primary``: each segment's primary gait for ``round(amount / rate)`` cycles (``amount`` the
-  segment's length or turn, ``rate`` the stored motion per cycle along the gait's own axis);
-  drift is ignored.
+- ``primary`` (default, the paper's open loop): each segment's primary gait for
+  ``round(amount / rate)`` cycles (``amount`` the segment's length or turn, ``rate`` the
+  stored motion per cycle along the gait's own axis); drift is ignored.
+- ``model``: the closed-loop scheduler run against a model robot that moves by each gait's
+  stored mean velocity (x, y, theta per cycle, drift included). The sequence it produces —
+  primary gaits plus the corrections the model predicts — is then played blind. It cancels
+  the drift the stored velocities know about, and nothing else.
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ from hsagait.trace.paths import Polyline
 from hsagait.trace.scheduler import ClosedLoop
 from hsagait.trace.segments import ROTATE, Segment, decompose
 
-PLANS = ("model", "primary")
+PLANS = ("primary", "model")
 PRIMARY_GAITS = ("forward", "backward", "turn-left", "turn-right")
-OPEN_LOOP_GAITS = GAIT_NAMES  # the model plan may schedule any of the six
+MODEL_GAITS = GAIT_NAMES  # the model plan may schedule any of the six
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ class PlannedMove:
     event: str = PRIMARY
 
 
-def require_velocities(library: GaitLibrary, names: tuple[str, ...] = OPEN_LOOP_GAITS) -> None:
+def require_velocities(library: GaitLibrary, names: tuple[str, ...] = MODEL_GAITS) -> None:
     """Refuse a library gait with no stored velocity (open loop plans from them)."""
     for name in names:
         if library[name].velocity is None:
@@ -147,7 +147,7 @@ def plan_open_loop(
     library: GaitLibrary,
     start: Pose | None = None,
     *,
-    plan: str = "model",
+    plan: str = "primary",
     tolerance: tuple[float, float, float] = (0.05, 0.05, 0.05),
     check_every: int = 4,
     lookahead: bool = True,
@@ -156,7 +156,7 @@ def plan_open_loop(
     if plan == "primary":
         return plan_primary(segments, library)
     if plan != "model":
-        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'model' or 'primary'")
+        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'primary' or 'model'")
     if start is None:
         seg = segments[0]
         start = Pose(seg.start[0], seg.start[1], seg.heading_from, 0.0)
@@ -175,7 +175,7 @@ def trace_open_loop(
     path: Polyline,
     library: GaitLibrary,
     *,
-    plan: str = "model",
+    plan: str = "primary",
     tolerance: tuple[float, float, float] | None = None,
     check_every: int | None = None,
     lookahead: bool = True,
@@ -189,8 +189,8 @@ def trace_open_loop(
     if every < 1:
         raise TraceError(f"check every: value {every} must be a whole number >= 1")
     if plan not in PLANS:
-        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'model' or 'primary'")
-    log = PoseLog(path=path, mode="open loop" if plan == "model" else "open loop, primary only")
+        raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'primary' or 'model'")
+    log = PoseLog(path=path, mode="open loop" if plan == "primary" else "open loop, model plan")
     driver = Driver(rig, library, log, observer=observer)
     with driver.session(log_path):
         pose = driver.read_pose()

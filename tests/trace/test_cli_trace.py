@@ -152,9 +152,12 @@ def test_missing_gait_names_the_command(fake, tmp_path: Path):
         r"gait 'left' is missing .*gaits/left.yaml not found; make it with "
         r"`hsagait search --reward left`",
     )
-    # The primary-only open loop does not need the shuffles.
-    result = run("trace", "letter", "N", "--open-loop", "--plan", "primary", "--size", "0.1")
+    # The (primary-only) open loop does not need the shuffles; its model plan does.
+    result = run("trace", "letter", "N", "--open-loop", "--size", "0.1")
     assert result.exit_code == 0, result.output
+    one_line_error(
+        run("trace", "letter", "N", "--open-loop", "--plan", "model"), r"gait 'left' is missing"
+    )
 
 
 def test_open_loop_needs_stored_velocities(fake, tmp_path: Path):

@@ -36,13 +36,13 @@ def test_model_plan_includes_the_corrections_the_stored_drift_predicts(
     library = load_library(write_library(tmp_path, stored), config)
     path = ((0.0, 0.0), (0.25, 0.0))
     segments = decompose(path, (0.0, 0.0), 0.0)
-    moves = plan_open_loop(segments, library, Pose(0.0, 0.0, 0.0, 0.0))
+    moves = plan_open_loop(segments, library, Pose(0.0, 0.0, 0.0, 0.0), plan="model")
     gaits = {m.gait for m in moves if m.event == "correction"}
     assert gaits == {"right", "turn-right"}
     assert sum(m.cycles for m in moves if m.gait == "forward") == pytest.approx(125, abs=3)
     # On a robot that moves exactly as stored, the blind plan tracks like the closed loop.
     rig, motion = fake_rig(config, dict(CLEAN, forward=stored["forward"]))
-    result = trace_open_loop(rig, path, library)
+    result = trace_open_loop(rig, path, library, plan="model")
     assert result.summary.max_cross_track <= 0.05
     assert result.summary.final_error <= 0.01
     played = [m.gait for m in moves for _ in range(m.cycles)]
@@ -62,7 +62,7 @@ def test_plan_refuses_a_gait_with_no_stored_velocity(tmp_path: Path, config: Rob
     forward_only = decompose(((0.0, 0.0), (0.1, 0.0)), (0.0, 0.0), 0.0)
     plan_open_loop(forward_only, library, plan="primary")
     with pytest.raises(TraceError, match="gait 'backward'"):
-        plan_open_loop(forward_only, library)
+        plan_open_loop(forward_only, library, plan="model")
 
 
 def test_plan_refuses_a_velocity_of_the_wrong_sign(tmp_path: Path, config: RobotConfig):
