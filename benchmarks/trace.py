@@ -4,8 +4,8 @@ Run: python benchmarks/trace.py [--gaits gaits] [--hours 2] [--size 0.3] [--seed
      [--plots docs/img] [--markdown]
 
 For each robot (fresh, then the same seed aged by ``--hours`` simulated hours of wear with
-``SimRobot.age``) and each mode (closed loop with and without lookahead; open loop with the
-primary-only and the model plan), a fresh simulated robot is set down at the N's first point
+``SimRobot.age``) and each mode (closed loop, anticipating and by the paper's rule; open
+loop, primary-only and model plans), a fresh simulated robot is set down at the N's first point
 facing along its first stroke (as an operator would place it), and the N, centred in the
 cage, is traced with the library in ``--gaits``. Prints one row per run: RMS and max
 cross-track error, final position error, the share of the path's length covered, duration
@@ -56,7 +56,7 @@ def run_one(config, path, library, hours: float, mode: str):  # type: ignore[no-
                 plan = "primary" if mode == "open" else "model"
                 result = trace_open_loop(rig, path, library, plan=plan)
             else:
-                result = trace_closed_loop(rig, path, library, lookahead=mode == "closed")
+                result = trace_closed_loop(rig, path, library, anticipate=mode == "closed")
         except TraceStopped as stop:
             result = stop.result
         return result, time.perf_counter() - t0
@@ -66,7 +66,7 @@ def run_one(config, path, library, hours: float, mode: str):  # type: ignore[no-
 
 MODES = {
     "closed": "closed loop",
-    "paper": "closed, no lookahead",
+    "paper": "closed, paper's rule",
     "open": "open loop",
     "model": "open loop, model plan",
 }

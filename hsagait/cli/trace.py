@@ -53,11 +53,12 @@ PLAN_OPTION = typer.Option(
     "drift ignored (the paper's); model: the closed-loop scheduler run on the stored mean "
     "velocities, drift included, then played blind.",
 )
-LOOKAHEAD_OPTION = typer.Option(
+ANTICIPATE_OPTION = typer.Option(
     True,
-    "--lookahead/--no-lookahead",
-    help="Also correct a drift that would pass the tolerance before the next check "
-    "(--no-lookahead: the paper's rule, correct only once it has).",
+    "--anticipate/--paper-rule",
+    help="Anticipate: also correct a drift about to pass the tolerance, and, once "
+    "correcting, every drift over half of it. --paper-rule: correct only a drift past "
+    "the tolerance.",
 )
 AGE_OPTION = typer.Option(
     None, "--age", help="Simulator only: wear the robot by this many hours of walking first."
@@ -104,7 +105,7 @@ def _run(
     plot: Path | None,
     tolerance: tuple[float, float, float] | None,
     check_every: int | None,
-    lookahead: bool,
+    anticipate: bool,
     age: float | None,
     robot: str | None,
     seed: int | None,
@@ -148,7 +149,7 @@ def _run(
                     plan=plan,
                     tolerance=tolerance,
                     check_every=check_every,
-                    lookahead=lookahead,
+                    anticipate=anticipate,
                     log_path=log_path,
                     observer=say,
                 )
@@ -161,7 +162,7 @@ def _run(
                     check_every=check_every,
                     log_path=log_path,
                     observer=say,
-                    lookahead=lookahead,
+                    anticipate=anticipate,
                 )
         except TraceStopped as stop:
             _report(stop.result, label, plot_path, config)
@@ -202,7 +203,7 @@ def letter_cmd(
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
     check_every: int | None = CHECK_OPTION,
-    lookahead: bool = LOOKAHEAD_OPTION,
+    anticipate: bool = ANTICIPATE_OPTION,
     age: float | None = AGE_OPTION,
     robot: str | None = common.ROBOT_OPTION,
     seed: int | None = common.SEED_OPTION,
@@ -222,7 +223,7 @@ def letter_cmd(
         plot=plot,
         tolerance=tolerance,
         check_every=check_every,
-        lookahead=lookahead,
+        anticipate=anticipate,
         age=age,
         robot=robot,
         seed=seed,
@@ -242,7 +243,7 @@ def path_cmd(
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
     check_every: int | None = CHECK_OPTION,
-    lookahead: bool = LOOKAHEAD_OPTION,
+    anticipate: bool = ANTICIPATE_OPTION,
     age: float | None = AGE_OPTION,
     robot: str | None = common.ROBOT_OPTION,
     seed: int | None = common.SEED_OPTION,
@@ -262,7 +263,7 @@ def path_cmd(
         plot=plot,
         tolerance=tolerance,
         check_every=check_every,
-        lookahead=lookahead,
+        anticipate=anticipate,
         age=age,
         robot=robot,
         seed=seed,

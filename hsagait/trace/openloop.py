@@ -125,14 +125,14 @@ def plan_model(
     *,
     tolerance: tuple[float, float, float],
     check_every: int,
-    lookahead: bool = True,
+    anticipate: bool = True,
 ) -> list[PlannedMove]:
     """The closed-loop scheduler's sequence on a robot that moves exactly as stored."""
     require_velocities(library)
     for seg in segments:
         _rate(library, seg.primary_gait)
     model = ModelDriver(library, start, segments)
-    loop = ClosedLoop(model, tolerance, check_every, lookahead=lookahead)  # type: ignore[arg-type]
+    loop = ClosedLoop(model, tolerance, check_every, anticipate=anticipate)  # type: ignore[arg-type]
     pose = start
     try:
         for index, seg in enumerate(segments):
@@ -150,7 +150,7 @@ def plan_open_loop(
     plan: str = "primary",
     tolerance: tuple[float, float, float] = (0.05, 0.05, 0.05),
     check_every: int = 4,
-    lookahead: bool = True,
+    anticipate: bool = True,
 ) -> list[PlannedMove]:
     """The gait sequence for ``segments`` from the library's stored mean velocities."""
     if plan == "primary":
@@ -166,7 +166,7 @@ def plan_open_loop(
         start,
         tolerance=tolerance,
         check_every=check_every,
-        lookahead=lookahead,
+        anticipate=anticipate,
     )
 
 
@@ -178,7 +178,7 @@ def trace_open_loop(
     plan: str = "primary",
     tolerance: tuple[float, float, float] | None = None,
     check_every: int | None = None,
-    lookahead: bool = True,
+    anticipate: bool = True,
     log_path: Path | None = None,
     observer: Observer | None = None,
 ) -> TraceResult:
@@ -202,7 +202,7 @@ def trace_open_loop(
             plan=plan,
             tolerance=tolerance if tolerance is not None else rig.config.trace.tolerance,
             check_every=every,
-            lookahead=lookahead,
+            anticipate=anticipate,
         )
         driver.record(pose, START, 0)
         for move in moves:

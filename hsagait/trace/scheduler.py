@@ -12,6 +12,12 @@ or the heading is within half a cycle of its target.
 Cycle counts are sized from each gait's rate along its axis: the stored mean velocity to
 begin with, then the rate measured on this run (wear changes it), so a segment ends close
 to its target rather than up to ``check_every`` cycles past it.
+
+Anticipation (``anticipate=True``, the default; beyond the paper): a drift is also corrected
+when, at the per-cycle drift the last primary run measured, it would pass its tolerance
+within the next ``LOOKAHEAD`` check intervals; and once a correction has run at a check,
+every other watched drift over ``TIDY`` of its tolerance is brought back near zero too,
+while the primary gait is stopped anyway. ``anticipate=False`` is the paper's rule.
 """
 
 from __future__ import annotations
@@ -29,8 +35,9 @@ from hsagait.trace.paths import Polyline
 from hsagait.trace.segments import ROTATE, Segment, decompose
 
 NEAR_ZERO = 0.1  # fraction of the tolerance that counts as "back near zero"
-LOOKAHEAD = 2.0  # correct early when the drift would pass the tolerance within this many
+LOOKAHEAD = 2.0  # anticipate: correct a drift that would pass the tolerance within this many
 # check intervals at the per-cycle drift the last primary run measured (sim drift is noisy)
+TIDY = 0.5  # once correcting, also correct the other drifts over this fraction of tolerance
 STALL_RUNS = 3  # runs in a row without progress before the trace gives up
 MAX_CORRECTION_RUNS = 250  # corrective runs on one drift before the trace gives up
 # (it gives up sooner when STALL_RUNS runs in a row bring the drift no closer to zero)
@@ -74,7 +81,7 @@ class ClosedLoop:
         tolerance: tuple[float, float, float],
         check_every: int,
         *,
-        lookahead: bool = True,
+        anticipate: bool = True,
     ) -> None:
         for i, tol in enumerate(tolerance):
             if not tol > 0:
@@ -84,7 +91,7 @@ class ClosedLoop:
         self.driver = driver
         self.tolerance = tolerance
         self.k = check_every
-        self.lookahead = lookahead
+        self.anticipate = anticipate
         self.rates = Rates(driver.library)
 
     # -- drift relative to a segment ------------------------------------------------------
@@ -136,7 +143,7 @@ class ClosedLoop:
         drift = [0.0, 0.0, 0.0]  # per-cycle drift of each component over the last primary run
         while True:
             rate = self.rates.get(primary)
-            ahead = chunk(remaining(pose), rate, self.k) if self.lookahead else 0
+            ahead = chunk(remaining(pose), rate, self.k) if self.anticipate else 0
             pose = self.correct(index, seg, pose, errors, watched, drift, ahead)
             left = remaining(pose)
             rate = self.rates.get(primary)
@@ -166,10 +173,12 @@ class ClosedLoop:
         drift: list[float],
         ahead: int,
     ) -> Pose:
-        """While a watched drift component exceeds its tolerance (or, with lookahead, would
-        exceed it within the next ``ahead`` primary cycles at the last measured ``drift``
-        per cycle), run its corrective gait."""
+        """While a watched drift component exceeds its tolerance (or would within
+        ``LOOKAHEAD`` x ``ahead`` primary cycles at the last measured ``drift`` per cycle),
+        run its corrective gait; after one correction, with anticipation, the threshold
+        drops to ``TIDY`` of the tolerance."""
         given_up: set[int] = set()
+        threshold = 1.0
         for _ in range(MAX_CORRECTIONS_PER_CHECK):
             e = errors(pose)
             over = []
@@ -178,7 +187,7 @@ class ClosedLoop:
                     continue
                 predicted = e[a] + LOOKAHEAD * drift[a] * ahead
                 worst = max(abs(e[a]), abs(predicted))
-                if worst > self.tolerance[a]:
+                if worst > threshold * self.tolerance[a]:
                     over.append((worst / self.tolerance[a], a))
             if not over:
                 return pose
@@ -187,6 +196,8 @@ class ClosedLoop:
             pose, improved = self.drive_to_zero(index, seg, pose, errors, axis, gait, watched)
             if not improved:
                 given_up.add(axis)
+            if self.anticipate:
+                threshold = TIDY
         return pose
 
     def _worse_elsewhere(
@@ -252,7 +263,7 @@ def trace_closed_loop(
     check_every: int | None = None,
     log_path: Path | None = None,
     observer: Observer | None = None,
-    lookahead: bool = True,
+    anticipate: bool = True,
 ) -> TraceResult:
     """Trace ``path`` (table frame) under closed-loop control; the robot ends at neutral.
 
@@ -265,7 +276,7 @@ def trace_closed_loop(
         driver,
         tolerance if tolerance is not None else config.tolerance,
         check_every if check_every is not None else config.check_every,
-        lookahead=lookahead,
+        anticipate=anticipate,
     )
     with driver.session(log_path):
         pose = driver.read_pose()

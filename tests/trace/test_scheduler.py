@@ -62,7 +62,7 @@ def test_clean_gaits_need_no_correction(config, library):
 def test_translation_picks_the_right_corrective_gait(config, library, drift, expected, axis):
     rig, _ = fake_rig(config, with_(forward=drift))
     path = ((0.0, 0.0), (0.25, 0.0))
-    result = trace_closed_loop(rig, path, library, lookahead=False)
+    result = trace_closed_loop(rig, path, library, anticipate=False)
     used = corrections(result)
     assert used and set(used) == {expected}
     # Every correction started from a drift over tolerance and brought it back near zero.
@@ -217,3 +217,45 @@ def test_ctrl_c_mid_trace_leaves_neutral_and_saves_the_log(config, library, tmp_
         trace_closed_loop(rig, ((0.0, 0.0), (0.2, 0.0)), library, log_path=log)
     assert rig.robot.applied[-1] == NEUTRAL
     assert len(read_log_csv(log)) >= 2
+
+
+def correction_starts(result, axis: int):
+    """(gait, drift component before it, gait of the row before) for each corrective run."""
+    errors = ClosedLoop.translation_errors(result.segments[0])
+    rows = result.log.rows
+    out = []
+    for i, row in enumerate(rows):
+        if row.event == CORRECTION and (
+            rows[i - 1].event != CORRECTION or rows[i - 1].gait != row.gait
+        ):
+            out.append((row.gait, errors(rows[i - 1].pose)[axis], rows[i - 1]))
+    return out
+
+
+def test_anticipation_corrects_before_the_tolerance_is_passed(config, library):
+    rig, _ = fake_rig(config, with_(forward=(0.002, 0.001, 0.0)))
+    result = trace_closed_loop(rig, ((0.0, 0.0), (0.25, 0.0)), library)
+    starts = [(g, e) for g, e, _ in correction_starts(result, 1) if g == "right"]
+    assert starts
+    # Lateral drift of 1 mm per cycle: with 4-cycle checks and a lookahead of two checks,
+    # the shuffle starts once the drift is within 8 mm of the tolerance.
+    assert all(0.05 - 0.009 <= e <= 0.05 for _, e in starts)
+    assert result.summary.max_cross_track <= 0.05
+
+
+def test_once_correcting_other_drifts_over_half_tolerance_are_tidied(config, library):
+    # Forward turns left fast (heading corrections often) and drifts left slowly.
+    rig, _ = fake_rig(config, with_(forward=(0.002, 0.0003, 0.006)))
+    result = trace_closed_loop(rig, ((0.0, 0.0), (0.25, 0.0)), library)
+    tidy = [
+        e
+        for g, e, before in correction_starts(result, 1)
+        if g == "right" and before.event == CORRECTION
+    ]
+    # Lookahead alone would start the shuffle at 0.05 - 2 x 4 x 0.3 mm = 47.6 mm; the tidy-up
+    # starts it from half the tolerance (less the same lookahead).
+    assert tidy and all(0.025 - 0.0025 < e < 0.045 for e in tidy)
+    rig, _ = fake_rig(config, with_(forward=(0.002, 0.0003, 0.006)))
+    paper = trace_closed_loop(rig, ((0.0, 0.0), (0.25, 0.0)), library, anticipate=False)
+    assert all(e > 0.05 for g, e, _ in correction_starts(paper, 1) if g == "right")
+    assert result.summary.rms_cross_track < paper.summary.rms_cross_track
