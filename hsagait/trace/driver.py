@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 from hsagait.errors import HsagaitError, TagNotVisible, TraceError
 from hsagait.player import play_steps
@@ -51,6 +52,17 @@ class TraceResult:
     log: PoseLog
     summary: Summary
     log_path: Path | None
+
+
+class GaitPlayer(Protocol):
+    """What the scheduler drives: the rig's :class:`Driver`, or the open-loop planner's model."""
+
+    library: GaitLibrary
+    segments: list[Segment]
+
+    def say(self, text: str) -> None: ...
+
+    def play(self, gait_name: str, cycles: int, event: str, segment: int) -> Pose: ...
 
 
 class Driver:

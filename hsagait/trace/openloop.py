@@ -132,7 +132,7 @@ def plan_model(
     for seg in segments:
         _rate(library, seg.primary_gait)
     model = ModelDriver(library, start, segments)
-    loop = ClosedLoop(model, tolerance, check_every, anticipate=anticipate)  # type: ignore[arg-type]
+    loop = ClosedLoop(model, tolerance, check_every, anticipate=anticipate)
     pose = start
     try:
         for index, seg in enumerate(segments):

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from hsagait.errors import TraceError
 from hsagait.rig import Pose, Rig, wrap_angle
-from hsagait.trace.driver import Driver, Observer, TraceResult, chunk
+from hsagait.trace.driver import Driver, GaitPlayer, Observer, TraceResult, chunk
 from hsagait.trace.library import AXIS_NAMES, GAIT_AXES, GaitLibrary, gait_for
 from hsagait.trace.log import CORRECTION, PRIMARY, START, PoseLog
 from hsagait.trace.paths import Polyline
@@ -77,7 +77,7 @@ class ClosedLoop:
 
     def __init__(
         self,
-        driver: Driver,
+        driver: GaitPlayer,
         tolerance: tuple[float, float, float],
         check_every: int,
         *,
