@@ -8,6 +8,11 @@ located independently along ~30 intensity profiles across it: with the dark leve
 symmetric blur and averages the sensor noise over the profile. The edge points are
 undistorted first (lens distortion bends straight edges), a line is fitted to each edge
 and neighbouring lines are intersected: four corners in normalized image coordinates.
+
+Written by hand because no maintained library does this: pupil-apriltags returns only its
+own corners, and OpenCV's ``cornerSubPix`` wants saddle-point (checkerboard) corners, which
+a tag's outer corner on its white margin is not. It takes the error from ~0.5 mm to ~0.05 mm
+(benchmarks/tracker.py, "detector corners only" row).
 """
 
 from __future__ import annotations
