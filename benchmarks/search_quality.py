@@ -12,7 +12,7 @@ preset. The best-known gait is the best re-measured gait among: the three above,
 result after every round of ``--big-rounds`` chained rounds of Algorithm 1 for each of
 ``--orders`` leg orders (ABCD, DCBA, BADC, CDAB by default: 4 x 4 x 196 = 3136 evaluations),
 and the 5 best random samples. Every search runs on its own fresh robot (wear starts at
-zero), with the simulator's default noise and wear.
+zero), with the simulator's default noise and wear, measuring ground-truth poses.
 
     python benchmarks/search_quality.py [--robots 10] [--presets forward,turn-left] [--jobs 2]
 """
@@ -39,7 +39,8 @@ Pairs = dict[str, Pair]
 
 
 def _config(seed: int) -> RobotConfig:
-    return load_config(search_cwd=False).with_sim(seed=seed)
+    # Ground-truth poses: the figures are about the search, not the tracker's noise.
+    return load_config(search_cwd=False).with_sim(seed=seed, pose="truth")
 
 
 def _evaluator(config: RobotConfig, reward: Reward, cycles: int) -> RigEvaluator:

@@ -40,6 +40,8 @@ def work(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     """An empty working folder with gaits/ (no ./hsagait.yaml: the simulator is used)."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "gaits").mkdir()
+    # Ground-truth poses for the longer runs (the default measures through the tracker).
+    (tmp_path / "truth.yaml").write_text("sim: {pose: truth}\n")
     return tmp_path
 
 
@@ -119,7 +121,7 @@ def test_refine_writes_rewards_per_round_and_keeps_the_old_file(work: Path, sear
     ref, _ = searched
     target = work / "gaits" / "turn-left.yaml"
     target.write_text(ref.read_text())
-    result = run("refine", str(target), "--rounds", "2", "--seed", "1", *FAST)
+    result = run("--config", "truth.yaml", "refine", str(target), "--rounds", "2", *FAST)
     assert result.exit_code == 0, result.output
     assert "reward per round" in result.stdout
     for k in (1, 2):
@@ -135,7 +137,7 @@ def test_refine_writes_rewards_per_round_and_keeps_the_old_file(work: Path, sear
 
 
 def test_reward_all_writes_the_six_gait_library(work: Path) -> None:
-    result = run("search", "--reward", "all", "--seed", "2", *FAST)
+    result = run("--config", "truth.yaml", "search", "--reward", "all", "--seed", "2", *FAST)
     assert result.exit_code == 0, result.output
     names = sorted(p.name for p in gait_files(work / "gaits"))
     assert names == sorted(

@@ -307,7 +307,7 @@ def test_workspace_without_any_recovery_stops_with_a_reason(config) -> None:  # 
 def sim_reference(tmp_path_factory):  # type: ignore[no-untyped-def]
     from hsagait.sim import make_sim_rig
 
-    config = load_config(search_cwd=False).with_sim(seed=4)
+    config = load_config(search_cwd=False).with_sim(seed=4, pose="truth")
     tmp = tmp_path_factory.mktemp("simref")
     return config, run_search(make_sim_rig(config), make_plan(tmp, config, name="right"))
 
@@ -322,7 +322,7 @@ def test_on_the_simulator_resume_equals_uninterrupted(
 
     config, reference = sim_reference
     plan = make_plan(tmp_path, config, name="right")
-    rig = make_sim_rig(config)
+    rig = make_sim_rig(config)  # ground-truth poses (the CLI test goes through the tracker)
     rig.robot = Interrupting(rig.robot, interrupt_at)  # type: ignore[arg-type]
     with pytest.raises(KeyboardInterrupt):
         run_search(rig, plan)
