@@ -337,9 +337,6 @@ class SearchPlan:
     def total(self) -> int:
         return self.rounds * len(self.legs) * len(self.primitives) ** 2
 
-    def motion_per_evaluation(self, steps_per_cycle: int = 3) -> float:
-        return self.cycles * steps_per_cycle * self.step_delay
-
 
 @dataclass
 class SearchOutcome:

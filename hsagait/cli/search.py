@@ -25,7 +25,7 @@ from hsagait.errors import GaitError, HsagaitError, SearchError
 from hsagait.gait import load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset, resolve_reward, reward_from_dict
 from hsagait.search import SearchEvent
-from hsagait.searchlog import check_compatible, read_log, robot_identity
+from hsagait.searchlog import SearchLog, check_compatible, read_log, robot_identity
 from hsagait.searchrun import (
     SearchOutcome,
     SearchPlan,
@@ -65,7 +65,7 @@ class _Invocation:
 class _Progress:
     """Rich progress display fed by the search observer; also the user prompt on hardware."""
 
-    def __init__(self, title: str, total: int, already: int) -> None:
+    def __init__(self, title: str, total: int) -> None:
         self.progress = Progress(
             TextColumn("[bold]{task.description}"),
             BarColumn(),
@@ -77,7 +77,6 @@ class _Progress:
             console=common.console,
         )
         self.task = self.progress.add_task(title, total=total, detail="", completed=0)
-        self.already = already
 
     def __enter__(self) -> _Progress:
         self.progress.start()
@@ -189,10 +188,9 @@ def _execute(
     plan: SearchPlan,
     invocation: _Invocation,
     *,
-    resume_log: object = None,
+    resume_log: SearchLog | None = None,
 ) -> SearchOutcome:
     """Open the rig, run, report; on interruption or error, say how to resume."""
-    already = len(resume_log.evaluations) if resume_log is not None else 0  # type: ignore[attr-defined]
     common.console.print(
         f"{plan.command} '{plan.reward.name}' {plan.reward.coefficients}: {plan.total} "
         f"evaluations, {plan.cycles} cycle(s) each at {plan.step_delay:g} s/step; "
@@ -202,12 +200,12 @@ def _execute(
     try:
         with (
             common.open_rig(ctx, config) as rig,
-            _Progress(plan.reward.name, plan.total, already) as progress,
+            _Progress(plan.reward.name, plan.total) as progress,
         ):
             outcome = run_search(
                 rig,
                 plan,
-                resume=resume_log,  # type: ignore[arg-type]
+                resume=resume_log,
                 replay=rig.kind == "sim",
                 observer=progress.observe,
                 prompt=progress.prompt,
