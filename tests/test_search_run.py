@@ -27,7 +27,7 @@ from tests.search_fakes import Interrupting, transition_rig
 
 
 def make_plan(tmp: Path, config, *, name: str = "forward", rounds: int = 1, **kw) -> SearchPlan:  # type: ignore[no-untyped-def]
-    (tmp / "gaits").mkdir(exist_ok=True)
+    (tmp / "gaits").mkdir(parents=True, exist_ok=True)
     fields = dict(
         reward=preset(name),
         cycles=1,
@@ -334,3 +334,20 @@ def test_on_the_simulator_resume_equals_uninterrupted(
     assert [e["reward"] for e in evaluations(plan.log)] == [
         e["reward"] for e in evaluations(reference.log)
     ]
+
+
+def test_a_two_round_refinement_resumes_across_the_round_boundary(tmp_path, config) -> None:  # type: ignore[no-untyped-def]
+    start = {**neutral_pairs(config), "B": ("extend", "tilt_left")}
+    kw = dict(start=start, rounds=2, command="refine", source_gait="gaits/x.yaml")
+    whole = run_search(transition_rig(seed=5), make_plan(tmp_path / "a", config, **kw))
+    plan = make_plan(tmp_path / "b", config, **kw)
+    with pytest.raises(KeyboardInterrupt):
+        run_search(transition_rig(seed=5, interrupt_at=3 * 196 + 40), plan)  # in round 2
+    log = read_log(plan.log)
+    assert 196 < len(log.evaluations) < 392
+    resumed_plan = SearchPlan.from_log(log)
+    assert resumed_plan.start == start and resumed_plan.rounds == 2
+    assert resumed_plan.command == "refine" and resumed_plan.source_gait == "gaits/x.yaml"
+    outcome = run_search(transition_rig(seed=5), resumed_plan, resume=log, replay=True)
+    assert outcome.result.pairs == whole.result.pairs
+    assert outcome.round_rewards == whole.round_rewards
