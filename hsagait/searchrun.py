@@ -617,12 +617,12 @@ def _safe_neutral(rig: Rig) -> None:
         rig.robot.apply(NEUTRAL)
 
 
-def default_log_path(folder: Path, reward: Reward) -> Path:
-    """logs/search-<preset>-<UTC timestamp>.jsonl"""
+def default_log_path(folder: Path, reward: Reward, command: str = "search") -> Path:
+    """logs/<command>-<preset>-<UTC timestamp>.jsonl (a new name)."""
     stamp = datetime.now(timezone.utc).strftime("%Y%m%d-%H%M%S")
-    path = Path(folder) / f"search-{reward.name}-{stamp}.jsonl"
+    path = Path(folder) / f"{command}-{reward.name}-{stamp}.jsonl"
     k = 1
     while path.exists():
-        path = Path(folder) / f"search-{reward.name}-{stamp}-{k}.jsonl"
+        path = Path(folder) / f"{command}-{reward.name}-{stamp}-{k}.jsonl"
         k += 1
     return path

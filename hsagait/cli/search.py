@@ -421,7 +421,6 @@ def refine_cmd(
         raise SearchError(f"{gait_file}: the gait names no reward; give --reward or --coef")
     target = out if out is not None else gait_file
     check_output_folder(target)
-    stamp_log = default_log_path(logs_dir, r)
     plan = SearchPlan(
         reward=r,
         cycles=cycles if cycles is not None else _default_cycles(config, r),
@@ -432,7 +431,7 @@ def refine_cmd(
         legs=config.legs,
         primitives=config.primitive_names,
         out=target,
-        log=log if log is not None else stamp_log.with_name("refine-" + stamp_log.name[7:]),
+        log=log if log is not None else default_log_path(logs_dir, r, "refine"),
         command="refine",
         source_gait=str(gait_file),
         measure_cycles=measure_cycles,
