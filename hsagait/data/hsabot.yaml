@@ -71,7 +71,9 @@ tags:
   robot_offset: [0.0, 0.0]   # m, body origin relative to the tag centre, in the tag frame
   decimate: 1.0
   threads: 1
-  frames_per_measurement: 3
+  frames_per_measurement: 1   # frames combined per pose (outliers rejected when >= 3); one
+                              # rendered frame is already 0.04 mm RMS, and each extra frame
+                              # costs 1/fps of standing still per search evaluation
   lost_tag_timeout: 5.0      # s to wait for a lost tag during a search or trace
 
 # The cage, in the table (origin-tag) frame.

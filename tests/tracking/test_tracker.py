@@ -89,7 +89,15 @@ def test_height_correction_and_tracking_offset(config) -> None:  # type: ignore[
     assert refused.problem is not None and "tags.robot_height" in refused.problem
 
 
+def three_frames(config: RobotConfig) -> RobotConfig:
+    """Measurements of three frames (the default is one), to exercise the combining."""
+    return dataclasses.replace(
+        config, tags=dataclasses.replace(config.tags, frames_per_measurement=3)
+    )
+
+
 def test_measurement_combines_frames_and_advances_the_sim_clock(config) -> None:  # type: ignore[no-untyped-def]
+    config = three_frames(config)
     camera, robot, clock = rig_parts(config)
     source = TrackedPoseSource(camera, config)
     start = clock.now()
@@ -186,6 +194,7 @@ class Frames:
 
 
 def test_blurred_frame_is_skipped_and_lowers_quality(config) -> None:  # type: ignore[no-untyped-def]
+    config = three_frames(config)
     truth = Pose(0.55, -0.1, 1.0, 0)
     sharp = SimCamera(config, None, None)  # type: ignore[arg-type]
     blurred = SimCamera(config, None, None, blur=2.5)  # type: ignore[arg-type]
@@ -212,6 +221,7 @@ def test_video_that_ends_mid_measurement(config) -> None:  # type: ignore[no-unt
                 raise TrackingError("video clip.mp4 ended after 1 frames")
             return super().read()
 
+    config = three_frames(config)
     camera = SimCamera(config, None, None)  # type: ignore[arg-type]
     source = TrackedPoseSource(Ending([camera.render(Pose(0.4, 0, 0, 0), 0)]), config)
     with pytest.raises(TrackingError, match="ended after 1 frames"):
