@@ -167,11 +167,14 @@ def test_search_refusals(work: Path, args: list[str], pattern: str) -> None:
     assert not (work / "logs").exists()  # refused before the robot moved or a log was opened
 
 
-@pytest.mark.skipif(__import__("os").geteuid() == 0, reason="root can write anywhere")
 def test_unwritable_output_folder(work: Path) -> None:
     locked = work / "locked"
     locked.mkdir(mode=0o555)
-    one_line_error(run("search", "--reward", "forward", "--out", "locked/f.yaml"), "not writable")
+    # Root writes through permission bits (CI runs as root); nobody creates files in /proc.
+    folder = "/proc" if __import__("os").geteuid() == 0 else "locked"
+    result = run("search", "--reward", "forward", "--out", f"{folder}/f.yaml")
+    one_line_error(result, f"folder {folder} is not writable")
+    assert not (work / "logs").exists()
 
 
 def test_output_path_that_is_a_folder(work: Path) -> None:
