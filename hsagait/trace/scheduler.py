@@ -41,6 +41,7 @@ TIDY = 0.5  # once correcting, also correct the other drifts over this fraction 
 STALL_RUNS = 3  # runs in a row without progress before the trace gives up
 MAX_CORRECTION_RUNS = 250  # corrective runs on one drift before the trace gives up
 # (it gives up sooner when STALL_RUNS runs in a row bring the drift no closer to zero)
+MAX_FAILED_CORRECTIONS = 3  # failed corrections of one drift in a segment before giving up
 MAX_CORRECTIONS_PER_CHECK = 6  # corrective gaits in a row before the primary resumes
 
 
@@ -140,6 +141,7 @@ class ClosedLoop:
 
         d.say(f"segment {index + 1}/{len(d.segments)} ({seg.phase}): {seg.describe()}")
         stalled = 0
+        self.failures: dict[int, int] = {}  # failed corrections per drift component
         drift = [0.0, 0.0, 0.0]  # per-cycle drift of each component over the last primary run
         while True:
             rate = self.rates.get(primary)
@@ -188,10 +190,12 @@ class ClosedLoop:
                 predicted = e[a] + LOOKAHEAD * drift[a] * ahead
                 worst = max(abs(e[a]), abs(predicted))
                 if worst > threshold * self.tolerance[a]:
-                    over.append((worst / self.tolerance[a], a))
+                    # A drift over the line now goes before one only predicted to cross it.
+                    now = abs(e[a]) > threshold * self.tolerance[a]
+                    over.append((now, worst / self.tolerance[a], a))
             if not over:
                 return pose
-            _, axis = max(over)
+            _, _, axis = max(over)
             gait = gait_for(axis, -1 if e[axis] > 0 else 1)
             pose, improved = self.drive_to_zero(index, seg, pose, errors, axis, gait, watched)
             if not improved:
@@ -246,11 +250,17 @@ class ClosedLoop:
                 return pose, played
         e = errors(pose)[axis]
         if abs(e) > self.tolerance[axis]:
-            unit = "rad" if axis == 2 else "m"
-            raise TraceError(
-                f"segment {index + 1} ({seg.describe()}): drift {AXIS_NAMES[axis]} "
-                f"{e:+.3f} {unit} did not come back under tolerance with gait '{gait}'"
-            )
+            # A corrective gait can fail for a while (a slippery patch, a worn leg); the
+            # primary resumes and the next check tries again, up to MAX_FAILED_CORRECTIONS.
+            self.failures[axis] = self.failures.get(axis, 0) + 1
+            if self.failures[axis] >= MAX_FAILED_CORRECTIONS:
+                unit = "rad" if axis == 2 else "m"
+                raise TraceError(
+                    f"segment {index + 1} ({seg.describe()}): drift {AXIS_NAMES[axis]} "
+                    f"{e:+.3f} {unit} did not come back under tolerance with gait '{gait}' "
+                    f"({MAX_FAILED_CORRECTIONS} tries)"
+                )
+            return pose, False
         return pose, played
 
 

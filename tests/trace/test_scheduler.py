@@ -259,3 +259,13 @@ def test_once_correcting_other_drifts_over_half_tolerance_are_tidied(config, lib
     paper = trace_closed_loop(rig, ((0.0, 0.0), (0.25, 0.0)), library, anticipate=False)
     assert all(e > 0.05 for g, e, _ in correction_starts(paper, 1) if g == "right")
     assert result.summary.rms_cross_track < paper.summary.rms_cross_track
+
+
+def test_a_corrective_gait_that_never_works_stops_the_trace(config, library, tmp_path):
+    # The right shuffle does nothing: each lateral correction fails; after three the trace
+    # stops (at neutral, log saved) and says which drift and gait.
+    rig, motion = fake_rig(config, with_(forward=(0.002, 0.003, 0.0), right=(0.0, 0.0, 0.0)))
+    with pytest.raises(TraceStopped, match=r"drift y \+0\.\d+ m did not come back .*'right'"):
+        trace_closed_loop(rig, ((0.0, 0.0), (0.25, 0.0)), library, log_path=tmp_path / "x.csv")
+    assert rig.robot.applied[-1] == NEUTRAL
+    assert motion.played.count("forward") > 12  # the primary resumed between the failures
