@@ -19,6 +19,8 @@ CONFIG_FORMAT = 1
 N_SERVOS = 16
 SERVOS_PER_LEG = 4
 USER_CONFIG_NAME = "hsagait.yaml"
+STEP_DELAY_RANGE = (0.005, 10.0)  # s per gait step that hsagait accepts anywhere
+MAX_SEED = 1_000_000
 ROBOT_KINDS = ("sim", "hsabot")
 
 
@@ -168,6 +170,9 @@ class RobotConfig:
 
     def with_sim(self, **changes: Any) -> RobotConfig:
         """A copy with some simulator fields changed (``--seed``, ``--realtime``)."""
+        seed = changes.get("seed")
+        if seed is not None and not 0 <= seed <= MAX_SEED:
+            raise ConfigError(f"--seed: value {seed} is outside [0, {MAX_SEED}]")
         return _replace(self, sim=_replace(self.sim, **changes))
 
 
@@ -236,8 +241,9 @@ class _Reader:
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.fail(where, f"expected a whole number, got {_show(value)}")
         if (low is not None and value < low) or (high is not None and value > high):
-            bounds = f"[{low}, {high}]" if high is not None else f">= {low}"
-            raise self.fail(where, f"value {value} is outside {bounds}")
+            if high is None:
+                raise self.fail(where, f"value {value} must be >= {low}")
+            raise self.fail(where, f"value {value} is outside [{low}, {high}]")
         return value
 
     def boolean(self, value: Any, where: str) -> bool:
@@ -570,7 +576,7 @@ def parse_config(data: Any, source: str) -> RobotConfig:
         ("seed", "variation", "wear_rate", "fast_wear", "noise", "tether", "realtime", "pose"),
     )
     sim = SimConfig(
-        seed=r.integer(si["seed"], "sim.seed", low=0),
+        seed=r.integer(si["seed"], "sim.seed", low=0, high=MAX_SEED),
         variation=r.number(si["variation"], "sim.variation", low=0.0, high=0.9),
         wear_rate=r.number(si["wear_rate"], "sim.wear_rate", low=0.0, high=1e6),
         fast_wear=r.boolean(si["fast_wear"], "sim.fast_wear"),
@@ -589,7 +595,9 @@ def parse_config(data: Any, source: str) -> RobotConfig:
         primitives=primitives,
         travel_limit=travel,
         servos=tuple(servos),
-        step_delay=r.number(top["step_delay"], "step_delay", low=0.005, high=10.0),
+        step_delay=r.number(
+            top["step_delay"], "step_delay", low=STEP_DELAY_RANGE[0], high=STEP_DELAY_RANGE[1]
+        ),
         serial=serial,
         camera=camera,
         tags=tags,

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from hsagait.config import N_SERVOS, RobotConfig
+from hsagait.config import N_SERVOS, STEP_DELAY_RANGE, RobotConfig
 from hsagait.errors import ConfigError, GaitError, choices, did_you_mean
 from hsagait.yamlio import atomic_write_text, dump_yaml, read_yaml
 
@@ -76,6 +76,16 @@ class Gait:
 
     def with_(self, **changes: Any) -> Gait:
         return replace(self, **changes)
+
+
+def check_step_delay(value: float, where: str = "step delay") -> float:
+    """A step delay in seconds, finite and within STEP_DELAY_RANGE; else a one-line GaitError."""
+    low, high = STEP_DELAY_RANGE
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise GaitError(f"{where}: expected seconds per step, got {value!r}")
+    if not low <= value <= high:  # also refuses nan and inf
+        raise GaitError(f"{where}: value {value:g} s is outside [{low:g}, {high:g}] s per step")
+    return float(value)
 
 
 def steps_from_pairs(config: RobotConfig, pairs: Mapping[str, Pair]) -> tuple[Step, ...]:
@@ -217,9 +227,9 @@ def parse_gait(data: Any, config: RobotConfig, source: str) -> Gait:
 
     step_delay = None
     if data.get("step_delay") is not None:
-        step_delay = _number(source, "step_delay", data["step_delay"])
-        if step_delay <= 0:
-            raise _fail(source, "step_delay", f"value {step_delay:g} must be greater than 0")
+        step_delay = check_step_delay(
+            _number(source, "step_delay", data["step_delay"]), f"{source}: field 'step_delay'"
+        )
 
     reward = data.get("reward")
     if reward is not None and not isinstance(reward, dict):

@@ -10,18 +10,17 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from hsagait.errors import GaitError
-from hsagait.gait import Step
+from hsagait.gait import Step, check_step_delay
 from hsagait.rig import Rig
 
 StepObserver = Callable[[int, float], None]
 
 
 def check_run(cycles: int, step_delay: float) -> None:
-    """Refuse zero or negative cycles or step delay."""
+    """Refuse zero or negative cycles, or a step delay out of range."""
     if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 1:
         raise GaitError(f"cycles: value {cycles!r} must be a whole number >= 1")
-    if not step_delay > 0:
-        raise GaitError(f"step delay: value {step_delay!r} must be greater than 0 seconds")
+    check_step_delay(step_delay)
 
 
 def play_steps(

@@ -40,7 +40,14 @@ def one_line_error(result, pattern: str) -> None:
     [
         (("play", "missing.yaml"), r"missing.yaml: file not found"),
         (("play", "GAIT", "--cycles", "0"), r"--cycles: value 0 must be a whole number >= 1"),
-        (("play", "GAIT", "--step-delay", "-0.1"), r"--step-delay: value -0.1 must be greater"),
+        (
+            ("play", "GAIT", "--step-delay", "-0.1"),
+            r"--step-delay: value -0.1 s is outside \[0.005, 10\]",
+        ),
+        (("play", "GAIT", "--step-delay", "inf"), r"--step-delay: value inf s is outside"),
+        (("play", "GAIT", "--step-delay", "nan"), r"--step-delay: value nan s is outside"),
+        (("play", "GAIT", "--seed", "-1"), r"--seed: value -1 is outside \[0, 1000000\]"),
+        (("play", "GAIT", "--seed", "300000000"), r"--seed: value 300000000 is outside"),
         (("play", "GAIT", "--robot", "robo"), r"--robot: unknown robot 'robo'; allowed"),
         (("play", "GAIT", "--robot", "hsabt"), r"did you mean 'hsabot'"),
         (("--config", "nope.yaml", "play", "GAIT"), r"nope.yaml: file not found"),

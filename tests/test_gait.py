@@ -85,7 +85,14 @@ ROW = [0.5] * 16
         ({**BASE, "steps": [[0.5] * 15]}, r"'steps\[0\]': expected 16 servo states, got 15"),
         ({**BASE, "steps": [ROW, [*ROW[:15], 1.5]]}, r"'steps\[1\]\[15\]': state 1.5 is outside"),
         ({**BASE, "steps": []}, r"'steps': expected a non-empty list"),
-        ({**BASE, "steps": [ROW], "step_delay": 0}, r"'step_delay': value 0 must be greater"),
+        (
+            {**BASE, "steps": [ROW], "step_delay": 0},
+            r"'step_delay': value 0 s is outside \[0.005, 10\]",
+        ),
+        (
+            {**BASE, "steps": [ROW], "step_delay": float("inf")},
+            r"'step_delay': value inf s is outside",
+        ),
         ({**BASE, "legs": {"A": ["extend", "neutral"]}}, r"missing leg\(s\) B, C, D"),
         (
             {**BASE, "legs": {**{k: list(v) for k, v in PAIRS.items()}, "E": ["neutral"] * 2}},

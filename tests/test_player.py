@@ -26,7 +26,10 @@ def test_deadlines_do_not_drift_over_1000_steps():
     assert rig.robot.applied[1] == (1.0,) * 16
 
 
-@pytest.mark.parametrize(("cycles", "delay"), [(0, 0.1), (-1, 0.1), (1, 0.0), (1, -0.2)])
+@pytest.mark.parametrize(
+    ("cycles", "delay"),
+    [(0, 0.1), (-1, 0.1), (1, 0.0), (1, -0.2), (1, float("inf")), (1, float("nan")), (1, 1e9)],
+)
 def test_zero_or_negative_runs_are_refused(cycles, delay):
     rig = kinematic_rig(lambda s: (0.0, 0.0, 0.0))
     with pytest.raises(GaitError):

@@ -10,7 +10,7 @@ from rich.table import Table
 from hsagait.cli import common
 from hsagait.errors import GaitError
 from hsagait.evaluate import evaluate
-from hsagait.gait import gait_files, load_gait
+from hsagait.gait import check_step_delay, gait_files, load_gait
 from hsagait.rig import NEUTRAL
 
 
@@ -60,8 +60,9 @@ def play(
     delay = step_delay if step_delay is not None else (gait.step_delay or config.step_delay)
     if cycles < 1:
         raise GaitError(f"--cycles: value {cycles} must be a whole number >= 1")
-    if not delay > 0:
-        raise GaitError(f"--step-delay: value {delay:g} must be greater than 0 seconds")
+    check_step_delay(
+        delay, "--step-delay" if step_delay is not None else f"{gait_file}: step_delay"
+    )
     with common.open_rig(ctx, config) as rig:
         try:
             m = evaluate(rig, gait, cycles, delay, settle_time=config.search.settle_time)
