@@ -90,7 +90,7 @@ def test_config_is_frozen(config):
         ({"tags": {"robot_id": 0}}, r"'tags.robot_id': value 0 equals tags.origin_id"),
         ({"format": 2}, r"field 'format': version 2 is not supported"),
         ({"sim": {"seed": 2_000_000}}, r"'sim.seed': value 2000000 is outside \[0, 1000000\]"),
-        ({"sim": {"seed": -1}}, r"'sim.seed': value -1 is outside \\[0, 1000000\\]"),
+        ({"sim": {"seed": -1}}, r"'sim.seed': value -1 is outside \[0, 1000000\]"),
     ],
 )
 def test_bad_fields_are_named(tmp_path, data, expected):
