@@ -147,3 +147,23 @@ def test_save_is_atomic_and_checks_folder(config, tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.yaml"]  # no temp file left
     with pytest.raises(GaitError, match=r"folder .* does not exist"):
         save_gait(gait, tmp_path / "missing" / "x.yaml")
+
+
+def test_save_keeps_the_file_mode_and_follows_symlinks(config, tmp_path):
+    import os
+    import stat
+
+    gait = gait_from_pairs(config, PAIRS, name="shared")
+    path = tmp_path / "shared.yaml"
+    save_gait(gait, path)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask  # not mkstemp's 0600
+    path.chmod(0o664)
+    save_gait(gait.with_(name="again"), path)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o664
+    link = tmp_path / "link.yaml"
+    link.symlink_to(path)
+    save_gait(gait.with_(name="through-link"), link)
+    assert link.is_symlink()
+    assert load_gait(path, config).name == "through-link"
