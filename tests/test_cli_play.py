@@ -117,6 +117,23 @@ def test_sigterm_unwinds_like_ctrl_c(repo, tmp_path):
     time.sleep(2.5)  # import + start; the realtime run takes 11 s
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=20)
-    assert proc.returncode == 130, err
+    assert proc.returncode == 143, err
     assert "Traceback" not in err
-    assert "interrupted: stopped, robot left safe" in err
+    assert "interrupted by SIGTERM: stopped, robot left safe" in err
+
+
+@pytest.mark.parametrize(
+    ("args", "pattern"),
+    [
+        (("--bogus",), r"No such option: --bogus .*\(see 'hsagait --help'\)"),
+        (("play",), r"Missing argument 'gait_file'.*\(see 'hsagait play --help'\)"),
+        (("play", "g.yaml", "--cycles", "x"), r"Invalid value for '--cycles'"),
+        (("nosuch",), r"No such command 'nosuch'"),
+    ],
+)
+def test_usage_errors_are_one_line_too(args, pattern):
+    result = run(*args)
+    assert result.exit_code == 2, result.output
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    assert re.search(pattern, lines[0]), lines[0]

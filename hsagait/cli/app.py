@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import logging
 import signal
+import sys
 from pathlib import Path
 from typing import Any
 
 import typer
 from typer.core import TyperGroup
+from typer.exceptions import Abort, TyperException
 
 from hsagait import __version__
 from hsagait.cli import common
 from hsagait.errors import HsagaitError
+
+_TERMINATED = {"by": ""}  # set by the SIGTERM handler, read when the interrupt is reported
 
 
 class _Group(TyperGroup):
@@ -26,8 +30,31 @@ class _Group(TyperGroup):
             raise typer.Exit(1) from None
         except KeyboardInterrupt:
             # Commands park the robot in their own `finally`; this only reports it.
+            by = _TERMINATED["by"]
+            common.err_console.print(
+                f"interrupted{by}: stopped, robot left safe", markup=False, soft_wrap=True
+            )
+            raise typer.Exit(143 if by else 130) from None
+
+    def main(self, *args: Any, standalone_mode: bool = True, **kwargs: Any) -> Any:
+        """Usage errors too become one line: ``error: …`` (exit 2), not a boxed panel."""
+        if not standalone_mode:
+            return super().main(*args, standalone_mode=False, **kwargs)
+        try:
+            rv = super().main(*args, standalone_mode=False, **kwargs)
+        except TyperException as exc:  # typer's click: usage errors, bad values, no args
+            ctx = getattr(exc, "ctx", None)
+            if type(exc).__name__ == "NoArgsIsHelpError" and ctx is not None:
+                typer.echo(ctx.get_help())
+                sys.exit(2)
+            hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
+            message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
+            common.err_console.print(f"error: {message}{hint}", markup=False, soft_wrap=True)
+            sys.exit(getattr(exc, "exit_code", 2))
+        except Abort:
             common.err_console.print("interrupted: stopped, robot left safe", soft_wrap=True)
-            raise typer.Exit(130) from None
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
 
 
 app = typer.Typer(
@@ -94,6 +121,7 @@ _register()
 def _terminate(signum: int, frame: object) -> None:
     # SIGTERM (a closed terminal, `kill`) unwinds like Ctrl-C, so every `finally` that parks
     # the servos and closes the search log runs; the firmware watchdog covers `kill -9`.
+    _TERMINATED["by"] = " by SIGTERM"
     raise KeyboardInterrupt
 
 
