@@ -151,6 +151,8 @@ def parse_steps(source: str, raw: Any, where: str = "steps") -> tuple[Step, ...]
 
 def parse_gait(data: Any, config: RobotConfig, source: str) -> Gait:
     """Validate gait data (as loaded from YAML) against the robot config."""
+    if data is None:
+        raise GaitError(f"{source}: the file is empty; a gait needs 'format', 'legs' or 'steps'")
     if not isinstance(data, dict):
         raise GaitError(f"{source}: expected a mapping of gait fields, got {type(data).__name__}")
     for key in data:

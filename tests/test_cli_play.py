@@ -137,3 +137,25 @@ def test_usage_errors_are_one_line_too(args, pattern):
     lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
     assert re.search(pattern, lines[0]), lines[0]
+
+
+def test_simulator_note_only_when_nothing_chose_the_robot(repo, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    gait = str(repo / "gaits" / "handcrafted.yaml")
+    default = run("play", gait, "--cycles", "1")
+    assert default.exit_code == 0 and "note: no robot configured" in default.stderr
+    chosen = run("play", gait, "--cycles", "1", "--robot", "sim")
+    assert chosen.exit_code == 0 and "note:" not in chosen.stderr
+
+
+def test_gaits_lists_the_good_files_and_names_the_broken_one(repo, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "handcrafted.yaml").write_text(
+        (repo / "gaits" / "handcrafted.yaml").read_text()
+    )
+    (tmp_path / "lib" / "broken.yaml").write_text("format: 1\nsteps: [[0.5]]\n")
+    result = run("gaits", "lib")
+    assert result.exit_code == 1
+    assert "handcrafted" in result.stdout and "INVALID" in result.stdout
+    assert result.stderr.strip().startswith("error: lib/broken.yaml: field 'steps[0]'")

@@ -21,7 +21,8 @@ err_console = Console(stderr=True, highlight=False)
 class AppState:
     config_path: Path | None = None
     verbose: bool = False
-    quiet_notice: bool = False
+    quiet_notice: bool = False  # the "using the simulator" note was printed already
+    robot_chosen: bool = False  # --robot was given: no note needed
 
 
 def state(ctx: typer.Context) -> AppState:
@@ -41,6 +42,7 @@ def resolve_config(
     """The config for this command: packaged default, user file, then command-line options."""
     st = state(ctx)
     config = load_config(st.config_path)
+    st.robot_chosen = st.robot_chosen or robot is not None
     if robot is not None:
         if robot not in ROBOT_KINDS:
             raise ConfigError(
@@ -60,11 +62,14 @@ def resolve_config(
 
 def open_rig(ctx: typer.Context, config: RobotConfig) -> Rig:
     """Build the rig, saying so when the simulator is used because nothing is configured."""
+    st = state(ctx)
     if (
         config.robot == "sim"
-        and find_user_config(state(ctx).config_path) is None
-        and not state(ctx).quiet_notice
+        and not st.robot_chosen
+        and not st.quiet_notice
+        and find_user_config(st.config_path) is None
     ):
+        st.quiet_notice = True
         err_console.print(
             f"note: no robot configured (no --config, no ./hsagait.yaml): using the simulated "
             f"HSABot (seed {config.sim.seed})",

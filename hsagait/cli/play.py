@@ -85,8 +85,14 @@ def gaits(
     """List the gait files of a folder with their stored velocities."""
     config = common.resolve_config(ctx)
     rows = []
+    problems = []
     for path in gait_files(folder):
-        gait = load_gait(path, config)
+        try:
+            gait = load_gait(path, config)
+        except GaitError as exc:  # list the others; name the broken file below the table
+            rows.append((path.stem, None, 1.0, "INVALID"))
+            problems.append(str(exc))
+            continue
         v = gait.velocity
         delay = (v.step_delay if v else None) or gait.step_delay or config.step_delay
         form = "searched" if gait.searched else f"raw {len(gait.steps)}"
@@ -97,6 +103,10 @@ def gaits(
     common.console.print(
         velocity_table(f"gaits in {folder}", rows, config.body_length, note="form")
     )
+    for problem in problems:
+        common.err_console.print(f"error: {problem}", markup=False, soft_wrap=True)
+    if problems:
+        raise typer.Exit(1)
 
 
 def register(app: typer.Typer) -> None:
