@@ -34,9 +34,19 @@ def _spec(columns: int, rows: int, square: float, marker: float, dictionary: str
     return BoardSpec(columns, rows, square, marker, dictionary)
 
 
+# Lossless formats OpenCV writes (a JPEG's artefacts blur the marker edges of a printout).
+BOARD_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".pgm")
+
+
 @calibrate_app.command("board")
 def board(
-    output: Path = typer.Option(Path("charuco-board.png"), "--output", "-o", help="PNG to write."),
+    output: Path = typer.Option(
+        Path("charuco-board.png"),
+        "--out",
+        "--output",
+        "-o",
+        help=f"Image to write; the format follows the extension ({', '.join(BOARD_SUFFIXES)}).",
+    ),
     dpi: float = typer.Option(300.0, "--dpi", help="Print resolution (dots per inch)."),
     columns: int = COLUMNS,
     rows: int = ROWS,
@@ -51,13 +61,18 @@ def board(
 
     if not 50 <= dpi <= 2400:
         raise TrackingError(f"--dpi: value {dpi:g} is outside [50, 2400]")
+    suffix = output.suffix.lower()
+    if suffix not in BOARD_SUFFIXES:
+        raise TrackingError(
+            f"--out: {output} has extension '{output.suffix}'; allowed: {', '.join(BOARD_SUFFIXES)}"
+        )
+    if output.parent != Path("") and not output.parent.is_dir():
+        raise TrackingError(f"--out: folder {output.parent} does not exist")
     spec = _spec(columns, rows, square, marker, dictionary)
     image = board_image(spec, dpi=dpi)
-    if output.parent != Path("") and not output.parent.is_dir():
-        raise TrackingError(f"--output: folder {output.parent} does not exist")
-    ok, data = cv2.imencode(".png", image)
+    ok, data = cv2.imencode(suffix, image)
     if not ok:
-        raise TrackingError(f"--output: cannot encode the board as PNG for {output}")
+        raise TrackingError(f"--out: OpenCV cannot encode the board as {suffix} for {output}")
     tmp = output.with_name(f".{output.name}.tmp")
     tmp.write_bytes(data.tobytes())
     tmp.replace(output)
@@ -118,6 +133,14 @@ def camera(
 
     if min_views < 3:
         raise TrackingError(f"--min-views: value {min_views} must be at least 3")
+    if views < min_views and not Path(source).is_dir():  # a folder gives all its images
+        raise TrackingError(
+            f"--views: value {views} is below --min-views {min_views}; collect at least that many"
+        )
+    if not 0 <= interval <= 60:
+        raise TrackingError(f"--interval: value {interval:g} is outside [0, 60] s")
+    if timeout <= 0:
+        raise TrackingError(f"--timeout: value {timeout:g} must be > 0 s")
     spec = _spec(columns, rows, square, marker, dictionary)
     config = common.resolve_config(ctx)
     if source == "sim":

@@ -49,7 +49,7 @@ class Check:
 def check_servo_link(config: RobotConfig, port: str | None) -> list[Check]:
     """Port, firmware and servo-link checks; never moves a servo."""
     from hsagait.hardware import protocol as p
-    from hsagait.hardware.link import ServoLink
+    from hsagait.hardware.link import NoAnswerError, ServoLink
     from hsagait.hardware.robot import FIRMWARE_HINT, ServoBus
 
     s = config.serial
@@ -68,12 +68,14 @@ def check_servo_link(config: RobotConfig, port: str | None) -> list[Check]:
         try:
             identity = link.identify()
         except HsagaitError as exc:
+            why = exc.problem if isinstance(exc, NoAnswerError) else str(exc)
             checks.append(
                 Check(
                     "firmware",
                     False,
-                    f"no valid answer on {link.name} ({exc}); is the hsagait firmware running? "
-                    f"{FIRMWARE_HINT}",
+                    f"no valid answer on {link.name} ({why}): check that {link.name} is the "
+                    f"Teensy (`hsagait ports` marks it) and its USB cable carries data; if it "
+                    f"is, {FIRMWARE_HINT}",
                 )
             )
             checks.append(Check("servo link", False, "not checked: no firmware"))
@@ -137,19 +139,22 @@ def _pca_fix(what: str) -> str:
     )
 
 
+TAGS_UNCHECKED = Check("tags", False, "not checked: no camera")
+
+
 def check_camera(config: RobotConfig, frames: int = 5) -> list[Check]:
     """Camera opens and shows both tags (through the tracker's own tag check)."""
     try:
         from hsagait.errors import TrackingError
-        from hsagait.tracking import open_frame_source
+        from hsagait.tracking import open_configured_camera
         from hsagait.tracking.calibration import check_tags
     except ImportError as exc:
-        return [Check("camera", False, f"tracking is not available ({exc})")]
+        return [Check("camera", False, f"tracking is not available ({exc})"), TAGS_UNCHECKED]
     t = config.tags
     try:
-        source = open_frame_source(config.camera.device, config.camera)
+        source = open_configured_camera(config.camera)
     except HsagaitError as exc:
-        return [Check("camera", False, str(exc))]
+        return [Check("camera", False, str(exc)), TAGS_UNCHECKED]
 
     def read_frames() -> Iterator[Any]:
         for i in range(frames):
@@ -163,7 +168,7 @@ def check_camera(config: RobotConfig, frames: int = 5) -> list[Check]:
     try:
         report = check_tags(read_frames(), config)
     except HsagaitError as exc:
-        return [Check("camera", False, str(exc))]
+        return [Check("camera", False, str(exc)), TAGS_UNCHECKED]
     finally:
         source.close()
     out = [Check("camera", True, f"{config.camera.device} gives frames ({report.frames} read)")]
@@ -203,6 +208,11 @@ def doctor(
     checks = check_servo_link(config, port)
     if camera:
         checks += check_camera(config)
+    else:
+        checks += [
+            Check("camera", False, "not checked: --no-camera"),
+            Check("tags", False, "not checked: --no-camera"),
+        ]
     for c in checks:
         mark = "ok  " if c.ok else "skip" if c.detail.startswith("not checked") else "FAIL"
         common.console.print(f"{mark} {c.name}: {c.detail}", markup=False, soft_wrap=True)
@@ -210,7 +220,8 @@ def doctor(
     if problems:
         common.console.print(f"{len(problems)} problem(s) found")
         raise typer.Exit(1)
-    common.console.print("all checks passed")
+    skipped = sum(1 for c in checks if not c.ok)
+    common.console.print("all checks passed" + (f" ({skipped} not checked)" if skipped else ""))
 
 
 def register(app: typer.Typer) -> None:

@@ -72,10 +72,15 @@ def servo_label(config: RobotConfig, index: int) -> str:
     return f"servo {index} (leg {leg}, actuator {index % 4})"
 
 
+def check_hold(seconds: float) -> None:
+    """Refuse a bad ``--hold`` before any device is opened."""
+    if not 0 <= seconds <= 3600:  # also refuses nan
+        raise HardwareError(f"--hold: value {seconds:g} is outside [0, 3600] seconds")
+
+
 def hold(bus: Any, seconds: float) -> None:
     """Keep the position for ``seconds`` (feeding the watchdog); Ctrl-C ends early."""
-    if seconds < 0:
-        raise HardwareError(f"--hold: value {seconds:g} must be >= 0 seconds")
+    check_hold(seconds)
     end = time.monotonic() + seconds
     try:
         while True:
@@ -104,11 +109,15 @@ def set_servo(
     hold_s: float = HOLD_OPTION,
     port: str | None = PORT_OPTION,
 ) -> None:
-    """Set one servo to a state, hold it, then park."""
+    """Set one servo to a state, hold it, then park.
+
+    CHANNEL is a PCA9685 output, 0-15; STATE runs 0-1, 0.5 is the calibrated centre.
+    """
     if not 0 <= channel <= 15:
         raise HardwareError(f"CHANNEL: value {channel} is outside 0-15")
     if not 0.0 <= state <= 1.0:
         raise HardwareError(f"STATE: value {state:g} is outside [0, 1]")
+    check_hold(hold_s)
     with open_bus(ctx, port) as bus:
         index, _ = servo_for_channel(bus.config, channel)
         pulse = bus.set_state(index, state)
@@ -144,6 +153,7 @@ def primitive(
     port: str | None = PORT_OPTION,
 ) -> None:
     """Show one primitive on one leg (the other legs at neutral), hold it, then park."""
+    check_hold(hold_s)
     config = common.resolve_config(ctx)
     states4 = config.primitive(leg, name)
     states = list(NEUTRAL)
@@ -209,7 +219,10 @@ def jog(
     step: int = typer.Option(10, "--step", help="Nudge per key press, µs."),
     port: str | None = PORT_OPTION,
 ) -> None:
-    """Nudge one servo by keys and save its min / centre / max pulses into your config."""
+    """Nudge one servo by keys and save its min / centre / max pulses into your config.
+
+    CHANNEL is the PCA9685 output, 0-15.
+    """
     from hsagait.hardware import protocol as p
     from hsagait.hardware.keepalive import Keepalive
 

@@ -27,7 +27,11 @@ SOURCE_HELP = (
 
 def open_source(ctx: typer.Context, config: RobotConfig, source: str, stack: ExitStack) -> Any:
     """The frame source named by ``--source``; closed by ``stack``."""
-    from hsagait.tracking.frames import open_frame_source
+    from hsagait.tracking.frames import (
+        CAMERA_DEVICE_HINT,
+        open_configured_camera,
+        open_frame_source,
+    )
 
     if source == "sim":
         from hsagait.sim.camera import SimCamera
@@ -42,8 +46,12 @@ def open_source(ctx: typer.Context, config: RobotConfig, source: str, stack: Exi
         camera = SimCamera(config, rig.truth, rig.clock)
         stack.callback(camera.close)
         return camera
-    spec: str | int = config.camera.device if source == "camera" else source
-    frames = open_frame_source(spec, config.camera)
+    if source == "camera":
+        frames = open_configured_camera(
+            config.camera, hint=f"{CAMERA_DEVICE_HINT} or pass --source"
+        )
+    else:
+        frames = open_frame_source(source, config.camera)  # its error names the device tried
     stack.callback(frames.close)
     return frames
 
@@ -150,41 +158,46 @@ def track(
         with ExitStack() as stack:
             frame_source = open_source(ctx, config, source, stack)
             started = time.perf_counter()
-            with Live(
-                _pose_table(rows, rate, count, missed),
-                console=common.console,
-                refresh_per_second=4,
-            ) as live:
-                while frames is None or count < frames:
-                    try:
-                        frame = frame_source.read()
-                    except SourceEnded as exc:
-                        ended = str(exc)
-                        break
-                    result = tracker.process(frame)
-                    count += 1
-                    pose = result.pose
-                    if pose is None:
-                        missed += 1
-                        rows.append((frame.t, None, result.problem or ""))
-                    else:
-                        trail.append((pose.x, pose.y))
-                        rows.append((frame.t, pose, ""))
-                        lines.append(
-                            f"{frame.t:.4f},{pose.x:.6f},{pose.y:.6f},{pose.theta:.6f},{pose.quality:.3f}"
+            if not common.console.is_terminal:
+                # rich ends a Live on a non-terminal without a newline; end its last line.
+                stack.callback(common.console.line)
+            live = stack.enter_context(
+                Live(
+                    _pose_table(rows, rate, count, missed),
+                    console=common.console,
+                    refresh_per_second=4,
+                )
+            )
+            while frames is None or count < frames:
+                try:
+                    frame = frame_source.read()
+                except SourceEnded as exc:
+                    ended = str(exc)
+                    break
+                result = tracker.process(frame)
+                count += 1
+                pose = result.pose
+                if pose is None:
+                    missed += 1
+                    rows.append((frame.t, None, result.problem or ""))
+                else:
+                    trail.append((pose.x, pose.y))
+                    rows.append((frame.t, pose, ""))
+                    lines.append(
+                        f"{frame.t:.4f},{pose.x:.6f},{pose.y:.6f},{pose.theta:.6f},{pose.quality:.3f}"
+                    )
+                if video is not None:
+                    video.write(
+                        annotate(
+                            frame.image,
+                            result,
+                            tracker.model,
+                            config.tags.robot_height,
+                            list(trail),
                         )
-                    if video is not None:
-                        video.write(
-                            annotate(
-                                frame.image,
-                                result,
-                                tracker.model,
-                                config.tags.robot_height,
-                                list(trail),
-                            )
-                        )
-                    rate = count / max(time.perf_counter() - started, 1e-9)
-                    live.update(_pose_table(rows, rate, count, missed))
+                    )
+                rate = count / max(time.perf_counter() - started, 1e-9)
+                live.update(_pose_table(rows, rate, count, missed))
     except KeyboardInterrupt:
         ended = "stopped (Ctrl-C)"
     except BaseException:

@@ -23,6 +23,14 @@ from hsagait.hardware import protocol as p
 READ_SLICE_S = 0.01
 
 
+class NoAnswerError(HardwareError):
+    """A command got no valid reply in any attempt; ``problem`` says what the last one got."""
+
+    def __init__(self, message: str, problem: str) -> None:
+        super().__init__(message)
+        self.problem = problem
+
+
 class ServoLink:
     """Framed, checked, retried commands to the servo firmware."""
 
@@ -111,10 +119,11 @@ class ServoLink:
                         f"(status {reply.status})"
                     )
                 problem = text
-            raise HardwareError(
-                f"servo device on {self.name}: {name} failed after {self.retries + 1} "
-                f"attempt(s): {problem}; check the USB cable and that the hsagait firmware runs "
-                f"(`hsagait doctor`)"
+            attempts = f"{name} failed after {self.retries + 1} attempt(s): {problem}"
+            raise NoAnswerError(
+                f"servo device on {self.name}: {attempts}; check the USB cable and that the "
+                f"hsagait firmware runs (`hsagait doctor`)",
+                attempts,
             )
 
     def _write(self, frame: bytes) -> None:

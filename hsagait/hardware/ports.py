@@ -12,6 +12,8 @@ from typing import Any
 from hsagait.errors import HardwareError
 
 TEENSY_VID = 0x16C0  # PJRC (Van Ooijen Technische Informatica)
+# True for every command that opens the servos (play, search and trace have no --port).
+PORT_HINT = "set serial.port in hsagait.yaml (or pass --port to hsagait servo/doctor)"
 
 
 @dataclass(frozen=True)
@@ -73,13 +75,13 @@ def resolve_port(spec: str) -> str:
     teensys = [p for p in ports if p.is_teensy]
     if not teensys:
         raise HardwareError(
-            f"serial.port 'auto': no Teensy found (USB vendor id {TEENSY_VID:04x}); plug it in "
-            f"or pass --port PATH; {describe_ports(ports)}"
+            f"serial.port 'auto': no Teensy found (USB vendor id {TEENSY_VID:04x}); plug it in, "
+            f"or {PORT_HINT}; {describe_ports(ports)}"
         )
     if len(teensys) > 1:
         names = ", ".join(p.device for p in teensys)
         raise HardwareError(
-            f"serial.port 'auto': {len(teensys)} Teensys found ({names}); pick one with --port"
+            f"serial.port 'auto': {len(teensys)} Teensys found ({names}); pick one: {PORT_HINT}"
         )
     return teensys[0].device
 

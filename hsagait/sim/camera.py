@@ -64,6 +64,14 @@ def _marker_texture(tag_id: int) -> np.ndarray:
     return cv2.copyMakeBorder(texture, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=PAPER)
 
 
+def _cv_seed(seed: int, k: int) -> int:
+    """A seed for OpenCV's RNG (a C int) for noise field ``k``, defined for any seed >= 0.
+
+    Reduced mod 2**31, so the seeds that always fitted (up to 271 000) keep their images.
+    """
+    return (int(seed) * 7919 + 17 + k) % 2**31
+
+
 def _rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
     cr, sr, cp, sp, cy, sy = (
         math.cos(roll),
@@ -148,7 +156,7 @@ class SimCamera:
         if noise > 0:
             for k in range(2):
                 field = np.empty((self.height + NOISE_MARGIN, self.width + NOISE_MARGIN), np.int16)
-                cv2.setRNGSeed(int(self.seed) * 7919 + 17 + k)
+                cv2.setRNGSeed(_cv_seed(self.seed, k))
                 cv2.randn(field, 0.0, noise)
                 self._noise_bank.append(field)
         self._occluded: dict[str, float] = {}

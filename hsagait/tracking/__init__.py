@@ -13,8 +13,10 @@ from hsagait.tracking.frames import (
     Frame,
     FrameSource,
     ImageFolderSource,
+    NoCameraError,
     VideoSource,
     list_cameras,
+    open_configured_camera,
     open_frame_source,
 )
 from hsagait.tracking.tracker import FramePose, FrameResult, TrackedPoseSource, Tracker
@@ -26,12 +28,14 @@ __all__ = [
     "FrameResult",
     "FrameSource",
     "ImageFolderSource",
+    "NoCameraError",
     "TrackedPoseSource",
     "Tracker",
     "VideoSource",
     "list_cameras",
     "make_tracked_pose_source",
     "open_camera_tracker",
+    "open_configured_camera",
     "open_frame_source",
 ]
 
@@ -43,4 +47,4 @@ def make_tracked_pose_source(source: FrameSource, config: RobotConfig) -> Tracke
 
 def open_camera_tracker(config: RobotConfig) -> TrackedPoseSource:
     """The real overhead camera (``camera.device``) and the tracker, as a pose source."""
-    return TrackedPoseSource(open_frame_source(config.camera.device, config.camera), config)
+    return TrackedPoseSource(open_configured_camera(config.camera), config)

@@ -10,6 +10,7 @@ same contract; :func:`open_frame_source` builds any of them from a ``--source`` 
 from __future__ import annotations
 
 import glob
+import os
 import threading
 import time
 from dataclasses import dataclass
@@ -25,8 +26,25 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm")
 VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv", ".mov", ".m4v", ".webm", ".mpg", ".mpeg")
 
 
+# The fix for a missing camera when the device came from the config; a command that has
+# ``--source`` adds that option itself (see :class:`NoCameraError`).
+CAMERA_DEVICE_HINT = "set camera.device in hsagait.yaml"
+
+
 class SourceEnded(TrackingError):
     """A video file or image folder has no more frames."""
+
+
+class NoCameraError(TrackingError):
+    """No camera at the device tried (``device``); the message lists the cameras found.
+
+    The message names no option: the caller knows whether the device came from
+    ``camera.device`` or from its own ``--source`` and adds the fitting hint.
+    """
+
+    def __init__(self, message: str, device: str | int) -> None:
+        super().__init__(message)
+        self.device = device
 
 
 @dataclass(frozen=True)
@@ -90,14 +108,20 @@ def _cameras_found() -> str:
 
 
 def _quietly_open(spec: str | int) -> Any:
-    """cv2.VideoCapture(spec) without OpenCV's own warnings (our error says it better)."""
+    """cv2.VideoCapture(spec) without OpenCV's or FFmpeg's own log lines (our error says it).
+
+    OpenCV's logging is silenced around the call; FFmpeg's (``[mov,mp4,...] moov atom not
+    found``) only obeys ``OPENCV_FFMPEG_LOGLEVEL``, read when OpenCV first opens a file with
+    FFmpeg, so it is set (to quiet, unless the user set it) before any capture opens.
+    """
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")  # AV_LOG_QUIET
     import cv2
 
     logging = getattr(getattr(cv2, "utils", None), "logging", None)
     if logging is None:
         return cv2.VideoCapture(spec)
     level = logging.getLogLevel()
-    logging.setLogLevel(logging.LOG_LEVEL_ERROR)
+    logging.setLogLevel(logging.LOG_LEVEL_SILENT)
     try:
         return cv2.VideoCapture(spec)
     finally:
@@ -126,10 +150,7 @@ class CameraSource:
         self._cap = _quietly_open(spec)
         if not self._cap.isOpened():
             self._cap.release()
-            raise TrackingError(
-                f"no camera at {what}; cameras found: {_cameras_found()} "
-                f"(set camera.device or --source)"
-            )
+            raise NoCameraError(f"no camera at {what}; cameras found: {_cameras_found()}", spec)
         self._cap.set(cv2.CAP_PROP_FRAME_WIDTH, camera.width)
         self._cap.set(cv2.CAP_PROP_FRAME_HEIGHT, camera.height)
         self._cap.set(cv2.CAP_PROP_FPS, camera.fps)
@@ -233,7 +254,7 @@ class VideoSource:
         self.name = f"video {self.path}"
         if not self.path.is_file():
             raise TrackingError(f"{self.path}: video file not found")
-        self._cap = cv2.VideoCapture(str(self.path))
+        self._cap = _quietly_open(str(self.path))
         if not self._cap.isOpened():
             self._cap.release()
             raise TrackingError(f"{self.path}: cannot open as a video (unknown format?)")
@@ -306,3 +327,11 @@ def open_frame_source(spec: str | int, camera: CameraConfig) -> Any:
         f"source '{spec}': no such file or folder; expected a camera index, /dev/videoN, "
         f"a video file or an image folder (cameras found: {_cameras_found()})"
     )
+
+
+def open_configured_camera(camera: CameraConfig, *, hint: str = CAMERA_DEVICE_HINT) -> Any:
+    """The source ``camera.device`` names; a missing camera's error ends with ``hint``."""
+    try:
+        return open_frame_source(camera.device, camera)
+    except NoCameraError as exc:
+        raise NoCameraError(f"{exc}; {hint}", exc.device) from None

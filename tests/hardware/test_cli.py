@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -15,6 +16,7 @@ from hsagait.hardware import ports
 from hsagait.hardware.ports import PortInfo
 
 runner = CliRunner()
+GAITS = Path(__file__).resolve().parents[2] / "gaits"
 
 
 @pytest.fixture(autouse=True)
@@ -111,7 +113,7 @@ def test_doctor_all_good(device):
     result = run("doctor", "--no-camera", "-p", device.port)
     assert result.exit_code == 0, result.output
     assert "ok   firmware: hsagait-servo 0.1.0, protocol 1" in result.stdout
-    assert "all checks passed" in result.stdout
+    assert "all checks passed (2 not checked)" in result.stdout
     assert all(v is None for v in device.current_outputs())  # the doctor moves nothing
 
 
@@ -179,3 +181,59 @@ def test_doctor_all_good_with_camera_frames(device, config, tmp_path):
     assert "ok   origin tag: id 0 (tag36h11) seen" in result.stdout
     assert "ok   robot tag: id 1 (tag36h11) seen" in result.stdout
     assert "all checks passed" in result.stdout
+
+
+def test_no_teensy_hint_is_true_for_commands_without_port(monkeypatch, tmp_path):
+    monkeypatch.setattr(
+        ports, "list_ports", lambda: [PortInfo("/dev/ttyS0", "n/a", None, None, None, None)]
+    )
+    (tmp_path / "g.yaml").write_text((GAITS / "forward.yaml").read_text())
+    result = run("play", "g.yaml", "--robot", "hsabot")
+    assert result.exit_code == 1, result.output
+    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, result.stderr
+    assert "no Teensy found" in lines[0], lines[0]
+    assert "set serial.port in hsagait.yaml (or pass --port to hsagait servo/doctor)" in lines[0]
+    assert "ports: /dev/ttyS0" in lines[0] and "pass --port PATH" not in lines[0]
+
+
+def test_doctor_firmware_fix_is_not_run_doctor(tmp_path):
+    (tmp_path / "hsagait.yaml").write_text("serial: {timeout: 0.02, retries: 1}\n")
+    result = run("doctor", "--no-camera", "-p", "loop://")  # echoes: nothing ever answers
+    assert result.exit_code == 1, result.output
+    line = next(ln for ln in result.stdout.splitlines() if "firmware:" in ln)
+    assert line.startswith("FAIL firmware: no valid answer on loop:// (IDENTIFY failed after 2")
+    assert "`hsagait ports`" in line and "flash the firmware in firmware/" in line
+    assert "hsagait doctor" not in line
+
+
+def test_doctor_reports_every_check_without_a_camera(device, tmp_path):
+    (tmp_path / "hsagait.yaml").write_text("camera: {device: /dev/video99}\n")
+    result = run("doctor", "-p", device.port)
+    assert result.exit_code == 1, result.output
+    out = result.stdout
+    assert "FAIL camera: no camera at /dev/video99; cameras found:" in out
+    assert "set camera.device in hsagait.yaml" in out and "--source" not in out
+    assert "skip tags: not checked: no camera" in out
+    assert "1 problem(s) found" in out
+    result = run("doctor", "--no-camera", "-p", device.port)
+    assert "skip camera: not checked: --no-camera" in result.stdout
+    assert "skip tags: not checked: --no-camera" in result.stdout
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("servo", "set", "0", "0.5", "--hold", "-1"),
+        ("servo", "primitive", "A", "extend", "--hold", "-1"),
+    ],
+)
+def test_hold_is_checked_before_the_port_opens(args):
+    result = run(*args, "--port", "/dev/ttyNOPE2")
+    assert result.exit_code == 1
+    assert result.stderr.strip() == "error: --hold: value -1 is outside [0, 3600] seconds"
+
+
+def test_servo_help_gives_the_channel_range():
+    result = run("servo", "set", "--help")
+    assert result.exit_code == 0 and "PCA9685 output, 0-15" in result.stdout

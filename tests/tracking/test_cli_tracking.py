@@ -163,3 +163,80 @@ def test_calibrate_camera_from_a_live_camera(
     assert result.exit_code == 0, result.output
     data = yaml.safe_load((tmp_path / "hsagait.yaml").read_text())
     assert data["camera"]["fx"] == pytest.approx(1005.0, rel=0.01)
+
+
+def test_track_table_ends_its_line_before_the_summary() -> None:
+    result = invoke("track", "--source", "sim", "--frames", "2")
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    summary = next(i for i, ln in enumerate(lines) if "frames/s" in ln and "tracking:" not in ln)
+    assert lines[summary].startswith("2 frames, 2 poses, ")
+    assert lines[summary - 1].endswith("┘")
+
+
+def test_missing_camera_hint_fits_the_caller(tmp_path: Path) -> None:
+    result = invoke("track", "--source", "/dev/video98")
+    assert result.exit_code == 1
+    assert "error: no camera at /dev/video98; cameras found:" in result.output
+    assert "camera.device" not in result.output and "--source" not in result.output
+    (tmp_path / "hsagait.yaml").write_text("camera: {device: /dev/video98}\n")
+    result = invoke("track")
+    assert result.exit_code == 1
+    assert result.output.strip().endswith("; set camera.device in hsagait.yaml or pass --source")
+
+
+def test_broken_video_gives_only_our_error(tmp_path: Path) -> None:
+    """FFmpeg's own log line ('moov atom not found') must not reach the terminal."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "fake.mp4").write_bytes(b"not a video\n")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("OPENCV_")}
+    out = subprocess.run(
+        [sys.executable, "-m", "hsagait", "track", "--source", "fake.mp4"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=60,
+    )
+    assert out.returncode == 1
+    assert out.stderr.strip() == "error: fake.mp4: cannot open as a video (unknown format?)"
+    assert "moov" not in out.stdout
+
+
+def test_calibrate_board_format_follows_the_extension(tmp_path: Path) -> None:
+    result = invoke("calibrate", "board", "--out", "b.jpgx")
+    assert result.exit_code == 1
+    assert "error: --out: b.jpgx has extension '.jpgx'; allowed: .png, .tif" in result.output
+    assert not list(tmp_path.iterdir())
+    result = invoke("calibrate", "board", "--out", "b.tif", "--dpi", "100")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "b.tif").read_bytes()[:2] in (b"II", b"MM")  # TIFF, not PNG
+    image = cv2.imread(str(tmp_path / "b.tif"), cv2.IMREAD_GRAYSCALE)
+    assert image is not None and image.shape == (768, 1043)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--views", "0"), "--views: value 0 is below --min-views 6"),
+        (("--interval", "-1"), "--interval: value -1 is outside [0, 60] s"),
+        (("--timeout", "0"), "--timeout: value 0 must be > 0 s"),
+    ],
+)
+def test_calibrate_camera_checks_options_before_opening_the_camera(
+    args: tuple[str, ...], message: str
+) -> None:
+    result = invoke("calibrate", "camera", "--source", "/dev/video98", *args)
+    assert result.exit_code == 1
+    assert result.output.strip() == f"error: {message}" + (
+        "; collect at least that many" if "views" in message else ""
+    )
+
+
+def test_track_sim_accepts_the_largest_seed() -> None:
+    result = invoke("track", "--source", "sim", "--seed", "1000000", "--frames", "1")
+    assert result.exit_code == 0, result.output
+    assert "1 frames, 1 poses" in result.output

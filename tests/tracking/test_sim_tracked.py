@@ -133,3 +133,16 @@ def test_search_finds_the_same_gait_through_the_tracker(tmp_path: Path, config) 
     assert by_tracker.result.evaluations == by_truth.result.evaluations == 196
     assert by_tracker.result.pairs == by_truth.result.pairs
     assert by_tracker.result.reward == pytest.approx(by_truth.result.reward, rel=0.05, abs=1e-3)
+
+
+def test_sim_camera_renders_any_allowed_seed(config) -> None:  # type: ignore[no-untyped-def]
+    """OpenCV's RNG takes a C int; seeds up to sim.seed's bound of 1 000 000 must all work."""
+    from hsagait.sim.camera import _cv_seed
+
+    pose = Pose(0.3, 0.05, 0.4, 0.0)
+    big = [SimCamera(config, None, None, seed=1_000_000).render(pose, 3) for _ in range(2)]  # type: ignore[arg-type]
+    assert np.array_equal(big[0], big[1])  # still deterministic
+    other = SimCamera(config, None, None, seed=999_999).render(pose, 3)  # type: ignore[arg-type]
+    assert not np.array_equal(big[0], other)
+    assert all(0 <= _cv_seed(s, k) < 2**31 for s in (0, 271_000, 1_000_000) for k in (0, 1))
+    assert _cv_seed(5, 1) == 5 * 7919 + 18  # seeds that always fitted keep their images
