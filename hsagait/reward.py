@@ -76,6 +76,16 @@ class Reward:
     def same_as(self, other: Reward) -> bool:
         return self.coefficients == other.coefficients
 
+    @property
+    def compact(self) -> str:
+        """The non-zero coefficients as ``a=1 e=-0.1 f=-0.1`` (``all zero`` if none)."""
+        parts = [f"{k}={v:g}" for k, v in self.coefficients.items() if v != 0]
+        return " ".join(parts) if parts else "all zero"
+
+    def describe(self) -> str:
+        """``'forward' (a=1 e=-0.1 f=-0.1)``: the name and the coefficients, for messages."""
+        return f"'{self.name}' ({self.compact})"
+
 
 def preset(name: str) -> Reward:
     """One of the paper's six presets; unknown names are refused with a suggestion."""
@@ -101,6 +111,7 @@ def _coefficient(name: str, value: Any, where: str) -> float:
 def parse_coef_text(text: str, base: Reward | None = None) -> Reward:
     """``a=1,e=-0.1``: coefficients not named keep ``base``'s value (0 without a base)."""
     values = dict(base.coefficients) if base else dict.fromkeys(COEFFICIENTS, 0.0)
+    seen: set[str] = set()
     tokens = [t.strip() for t in text.split(",")]
     if not any(tokens):
         raise SearchError(
@@ -123,6 +134,12 @@ def parse_coef_text(text: str, base: Reward | None = None) -> Reward:
                 f"expected name=value with names {', '.join(COEFFICIENTS)}"
             ) from None
         values[name] = _coefficient(name, number, f"--coef '{token}'")
+        if name in seen:
+            raise SearchError(
+                f"--coef: coefficient '{name}' given twice in '{text}'; give each of "
+                f"{', '.join(COEFFICIENTS)} at most once"
+            )
+        seen.add(name)
     name = f"{base.name}+custom" if base else CUSTOM
     return Reward(name, **values)
 

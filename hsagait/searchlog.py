@@ -24,7 +24,7 @@ from hsagait.reward import Reward, reward_from_dict
 LOG_FORMAT = 1
 LOG_KIND = "hsagait-search-log"
 Pairs = dict[str, Pair]
-HEADER_EXTRAS = ("measure_cycles", "measure_repeats")
+HEADER_EXTRAS = ("measure_cycles", "measure_repeats", "started_in")
 
 
 def config_fingerprint(config: RobotConfig) -> str:
@@ -89,6 +89,18 @@ class LogHeader:
     source_gait: str | None = None
     created: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+
+    def path(self, logged: str) -> Path:
+        """A path from the header: relative ones are taken from the folder the search started in.
+
+        Logs written since ``started_in`` was recorded store absolute paths; an older log's
+        relative path stays relative to the current folder.
+        """
+        path = Path(logged)
+        base = self.extra.get("started_in")
+        if not path.is_absolute() and isinstance(base, str) and base:
+            path = Path(base) / path
+        return path
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -243,8 +255,8 @@ def check_compatible(log: SearchLog, reward: Reward | None, identity: Mapping[st
     where = f"{log.path}"
     if reward is not None and not reward.same_as(h.reward):
         raise SearchError(
-            f"{where}: log is for reward '{h.reward.name}' {h.reward.coefficients}, "
-            f"not '{reward.name}' {reward.coefficients}; drop --reward/--coef to resume it"
+            f"{where}: log is for reward {h.reward.describe()}, not {reward.describe()}; "
+            "a resumed search keeps its logged settings: drop --reward/--coef to resume it"
         )
     if identity["robot"] != h.robot:
         raise SearchError(

@@ -303,13 +303,16 @@ class SearchPlan:
             rounds=self.rounds,
             legs=self.legs,
             primitives=self.primitives,
-            out=str(self.out),
+            out=str(Path(self.out).absolute()),
             command=self.command,
-            source_gait=self.source_gait,
+            source_gait=(
+                None if self.source_gait is None else str(Path(self.source_gait).absolute())
+            ),
             created=_now_iso(),
             extra={
                 "measure_cycles": self.measure_cycles,
                 "measure_repeats": self.measure_repeats,
+                "started_in": str(Path.cwd()),
             },
         )
 
@@ -325,10 +328,10 @@ class SearchPlan:
             rounds=h.rounds,
             legs=h.legs,
             primitives=h.primitives,
-            out=Path(out) if out is not None else Path(h.out),
+            out=Path(out) if out is not None else h.path(h.out),
             log=log.path,
             command=h.command,
-            source_gait=h.source_gait,
+            source_gait=None if h.source_gait is None else str(h.path(h.source_gait)),
             measure_cycles=int(h.extra.get("measure_cycles", 5)),
             measure_repeats=int(h.extra.get("measure_repeats", 3)),
         )
@@ -356,21 +359,27 @@ class SearchOutcome:
     round_rewards: list[tuple[float | None, float]] = field(default_factory=list)
 
 
-def check_output_folder(out: Path) -> None:
-    """Refuse an output path whose folder is missing or not writable (before the robot moves)."""
+def check_output_folder(out: Path, where: str | None = None) -> None:
+    """Refuse an output path whose folder is missing or not writable (before the robot moves).
+
+    ``where`` names the path in messages (default ``--out PATH``; a resumed search passes
+    where the path came from, e.g. the log).
+    """
     out = Path(out)
     folder = out.parent if str(out.parent) else Path(".")
+    label = where or f"--out {out}"
     if out.exists() and out.is_dir():
-        raise SearchError(f"--out {out}: is a folder; give a file name such as {out}/forward.yaml")
+        raise SearchError(f"{label}: is a folder; give a file name such as {out}/forward.yaml")
     if not folder.is_dir():
-        raise SearchError(f"--out {out}: folder {folder} does not exist; create it first")
+        hint = "create it first" if where is None else "create it, or give --out FILE"
+        raise SearchError(f"{label}: folder {folder} does not exist; {hint}")
     try:
         fd, probe = tempfile.mkstemp(prefix=".hsagait-probe-", dir=folder)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
         raise SearchError(
-            f"--out {out}: folder {folder} is not writable ({exc.strerror or exc}); "
+            f"{label}: folder {folder} is not writable ({exc.strerror or exc}); "
             "choose another --out"
         ) from None
 

@@ -95,3 +95,16 @@ def test_round_trip_through_dict() -> None:
     assert back == r and back.same_as(r)
     with pytest.raises(SearchError, match="field 'reward'"):
         reward_from_dict({"preset": "x"}, "gait.yaml")
+
+
+def test_a_coefficient_given_twice_is_refused() -> None:
+    with pytest.raises(SearchError, match=r"coefficient 'a' given twice in 'a=1,a=2'"):
+        resolve_reward(None, "a=1,a=2")
+    with pytest.raises(SearchError, match=r"coefficient 'e' given twice"):
+        resolve_reward("forward", "e=-0.2, e=-0.3")
+
+
+def test_coefficients_print_compactly() -> None:
+    assert preset("forward").compact == "a=1 e=-0.1 f=-0.1"
+    assert preset("turn-right").describe() == "'turn-right' (c=-1 d=-0.1 e=-0.1)"
+    assert Reward("custom").compact == "all zero"

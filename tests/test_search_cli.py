@@ -136,7 +136,10 @@ def test_refine_writes_rewards_per_round_and_keeps_the_old_file(work: Path, sear
     assert gait.provenance["evaluations"] == 392
 
 
-def test_reward_all_writes_the_six_gait_library(work: Path) -> None:
+def test_reward_all_writes_the_six_gait_library(
+    work: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(common.console, "width", 80)  # the summary must fit a plain terminal
     result = run("--config", "truth.yaml", "search", "--reward", "all", "--seed", "2", *FAST)
     assert result.exit_code == 0, result.output
     names = sorted(p.name for p in gait_files(work / "gaits"))
@@ -144,6 +147,24 @@ def test_reward_all_writes_the_six_gait_library(work: Path) -> None:
         f"{p}.yaml" for p in ("forward", "backward", "left", "right", "turn-left", "turn-right")
     )
     assert len(list((work / "logs").glob("search-*.jsonl"))) == 6
+    # One closing table of the six (fits 80 columns), and a total over the whole run.
+    text = result.stdout
+    table = text[text.index("gait library in gaits/") : text.index("re-measured velocity per")]
+    table = table.splitlines()
+    config = load_config(search_cwd=False)
+    for name in ("forward", "backward", "left", "right", "turn-left", "turn-right"):
+        gait = load_gait(work / "gaits" / f"{name}.yaml", config)
+        row = next(ln for ln in table if ln.startswith(f"{name} "))
+        assert row.split()[-1] == f"{name}.yaml"
+        assert gait.velocity is not None
+        assert f"{gait.velocity.mean[2]:+.3f}" in row  # the re-measured θ per cycle
+        r = preset(name).of_velocity(gait.velocity.mean, config.body_length)
+        assert f"{r:+.4f}" in row
+    assert len(table) == 9 and all(len(ln) <= 80 for ln in table), table
+    assert text.count("time for '") == 6
+    total = re.search(r"^total time (\d+\.\d) s for 6 presets$", text, re.MULTILINE)
+    parts = [float(x) for x in re.findall(r"^time for '[a-z-]+' (\d+\.\d) s$", text, re.M)]
+    assert total and float(total.group(1)) >= sum(parts) - 0.3, text
 
 
 # --- refusals: one line, exit 1, no traceback, nothing moved -------------------------------

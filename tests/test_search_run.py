@@ -347,7 +347,8 @@ def test_a_two_round_refinement_resumes_across_the_round_boundary(tmp_path, conf
     assert 196 < len(log.evaluations) < 392
     resumed_plan = SearchPlan.from_log(log)
     assert resumed_plan.start == start and resumed_plan.rounds == 2
-    assert resumed_plan.command == "refine" and resumed_plan.source_gait == "gaits/x.yaml"
+    assert resumed_plan.command == "refine"
+    assert resumed_plan.source_gait == str(Path("gaits/x.yaml").absolute())  # stored absolute
     outcome = run_search(transition_rig(seed=5), resumed_plan, resume=log, replay=True)
     assert outcome.result.pairs == whole.result.pairs
     assert outcome.round_rewards == whole.round_rewards

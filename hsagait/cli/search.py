@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import math
 import shlex
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import typer
+from rich import box
+from rich.console import Console
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -22,7 +26,7 @@ from hsagait.cli import common
 from hsagait.cli.play import velocity_table
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, HsagaitError, SearchError
-from hsagait.gait import load_gait, neutral_pairs
+from hsagait.gait import check_step_delay, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset, resolve_reward, reward_from_dict
 from hsagait.search import SearchEvent
 from hsagait.searchlog import SearchLog, check_compatible, read_log, robot_identity
@@ -62,19 +66,32 @@ class _Invocation:
         return shlex.join(parts)
 
 
-class _Progress:
-    """Rich progress display fed by the search observer; also the user prompt on hardware."""
+BAR_MIN_WIDTH = 104  # narrower terminals get no bar, so the numbers fit (80 columns)
 
-    def __init__(self, title: str, total: int) -> None:
+
+class _Progress:
+    """Rich progress display fed by the search observer; also the user prompt on hardware.
+
+    Columns: preset, [bar,] evaluation i/N, round (searches of 2+ rounds), leg, candidate,
+    best reward, elapsed, ETA. Without the bar the line fits 80 columns with the longest
+    primitive names.
+    """
+
+    def __init__(
+        self, title: str, total: int, rounds: int = 1, console: Console | None = None
+    ) -> None:
+        console = console or common.console
+        bar = [BarColumn(bar_width=20)] if console.width >= BAR_MIN_WIDTH else []
+        self.rounds = rounds
         self.progress = Progress(
             TextColumn("[bold]{task.description}"),
-            BarColumn(),
+            *bar,
             MofNCompleteColumn(),
-            TextColumn("{task.fields[detail]}"),
+            TextColumn("{task.fields[detail]}", markup=False),
             TimeElapsedColumn(),
             TextColumn("ETA"),
             TimeRemainingColumn(),
-            console=common.console,
+            console=console,
         )
         self.task = self.progress.add_task(title, total=total, detail="", completed=0)
 
@@ -87,12 +104,11 @@ class _Progress:
 
     def observe(self, event: SearchEvent) -> None:
         a, b = event.candidate
+        where = f"r{event.round + 1} {event.leg}" if self.rounds > 1 else f"leg {event.leg}"
         self.progress.update(
             self.task,
             completed=event.number + 1,
-            detail=(
-                f"round {event.round + 1} leg {event.leg} {a}>{b}  best {event.best_reward:+.4f}"
-            ),
+            detail=f"{where} {a}>{b} best {event.best_reward:+.4f}",
         )
 
     def prompt(self, pause: WorkspacePause) -> None:
@@ -120,9 +136,14 @@ def _default_cycles(config: RobotConfig, reward: Reward) -> int:
     return config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
 
 
-def _positive(name: str, value: float | None) -> None:
-    if value is not None and not value > 0:
-        raise SearchError(f"{name}: value {value:g} must be greater than 0")
+def _step_delay(value: float | None) -> None:
+    if value is not None:
+        check_step_delay(value, "--step-delay")
+
+
+def _settle(value: float | None) -> None:
+    if value is not None and not (math.isfinite(value) and value >= 0):
+        raise SearchError(f"--settle: value {value:g} must be a finite number of seconds >= 0")
 
 
 def _whole(name: str, value: int | None, low: int = 1) -> None:
@@ -176,10 +197,62 @@ def _summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> N
             "did not reproduce their logged reward; the resumed part ran from a different "
             "simulator state"
         )
-    console.print(f"gait written to {outcome.out}")
+    console.print(f"gait written to {outcome.out}", markup=False, soft_wrap=True)
     if outcome.backup is not None:
-        console.print(f"previous version kept as {outcome.backup}")
-    console.print(f"search log: {outcome.log}")
+        console.print(f"previous version kept as {outcome.backup}", markup=False, soft_wrap=True)
+    console.print(f"search log: {outcome.log}", markup=False, soft_wrap=True)
+
+
+def _abbreviations(names: tuple[str, ...]) -> dict[str, str]:
+    """Short unique names for primitives (initials: tilt_front -> tf); full names on a clash."""
+    short = {n: "".join(part[:1] for part in n.split("_") if part) or n for n in names}
+    return short if len(set(short.values())) == len(short) else {n: n for n in names}
+
+
+def _library_summary(outcomes: list[tuple[SearchPlan, SearchOutcome]], config: RobotConfig) -> None:
+    """The table closing ``--reward all``: pairs, re-measured velocity and reward per preset.
+
+    Laid out to fit 80 columns: abbreviated primitives, velocities to 3 decimals, file names
+    without the folder (said once in the title; the full figures are in the gait files).
+    """
+    short = _abbreviations(config.primitive_names)
+    folders = {str(outcome.out.parent) for _, outcome in outcomes}
+    where = f" in {folders.pop()}/" if len(folders) == 1 else ""
+    table = Table(
+        title=f"gait library{where}",
+        box=box.SIMPLE_HEAD,
+        padding=0,
+        show_edge=False,
+    )
+    table.add_column("preset", no_wrap=True)
+    table.add_column(f"pairs {' '.join(config.legs)}", no_wrap=True)
+    for col in ("x BL", "y BL", "θ rad"):
+        table.add_column(col, justify="right", no_wrap=True)
+    table.add_column("reward", justify="right", no_wrap=True)
+    table.add_column("file", overflow="fold")
+    for plan, outcome in outcomes:
+        legs = outcome.gait.legs or {}
+        pairs = " ".join(f"{short[a]}>{short[b]}" for a, b in legs.values()) or "-"
+        v = outcome.gait.velocity
+        if v is None:
+            cells = ["-"] * 4
+        else:
+            x, y, th = v.mean
+            bl = config.body_length
+            r = plan.reward.of_velocity(v.mean, bl)
+            cells = [f"{x / bl:+.3f}", f"{y / bl:+.3f}", f"{th:+.3f}", f"{r:+.4f}"]
+        name = outcome.out.name if where else str(outcome.out)
+        table.add_row(plan.reward.name, pairs, *cells, name)
+    common.console.print(table)
+    legend = (
+        ""
+        if short == {n: n for n in short}
+        else "; " + " ".join(f"{s}={n}" for n, s in short.items())
+    )
+    common.console.print(
+        f"re-measured velocity per cycle; reward of that velocity; pairs step 1>step 2{legend}",
+        markup=False,
+    )
 
 
 def _execute(
@@ -189,18 +262,21 @@ def _execute(
     invocation: _Invocation,
     *,
     resume_log: SearchLog | None = None,
+    time_label: str = "total time",
 ) -> SearchOutcome:
     """Open the rig, run, report; on interruption or error, say how to resume."""
     common.console.print(
-        f"{plan.command} '{plan.reward.name}' {plan.reward.coefficients}: {plan.total} "
+        f"{plan.command} {plan.reward.describe()}: {plan.total} "
         f"evaluations, {plan.cycles} cycle(s) each at {plan.step_delay:g} s/step; "
-        f"log {plan.log}"
+        f"log {plan.log}",
+        markup=False,
+        soft_wrap=True,
     )
     started = time.monotonic()
     try:
         with (
             common.open_rig(ctx, config) as rig,
-            _Progress(plan.reward.name, plan.total) as progress,
+            _Progress(plan.reward.name, plan.total, plan.rounds) as progress,
         ):
             outcome = run_search(
                 rig,
@@ -245,8 +321,46 @@ def _execute(
             )
         raise typer.Exit(1) from None
     _summary(outcome, config, plan)
-    common.console.print(f"total time {time.monotonic() - started:.1f} s")
+    common.console.print(f"{time_label} {time.monotonic() - started:.1f} s")
     return outcome
+
+
+def _given(ctx: typer.Context, name: str) -> bool:
+    """True when the user gave option ``name`` (not its default)."""
+    source = ctx.get_parameter_source(name)  # an enum; typer's click is internal, so by name
+    return source is not None and source.name not in ("DEFAULT", "DEFAULT_MAP")
+
+
+def _check_resume_options(ctx: typer.Context, logged: SearchLog, asked: dict[str, Any]) -> None:
+    """Refuse an option that would change the logged search (one equal to the log is fine)."""
+    h = logged.header
+    kept = "a resumed search keeps its logged settings"
+    logged_values: dict[str, tuple[str, Any]] = {
+        "cycles": ("--cycles", h.cycles),
+        "step_delay": ("--step-delay", h.step_delay),
+        "settle": ("--settle", h.settle_time),
+        "rounds": ("--rounds", h.rounds),
+        "measure_cycles": ("--measure-cycles", int(h.extra.get("measure_cycles", 5))),
+        "measure_repeats": ("--measure-repeats", int(h.extra.get("measure_repeats", 3))),
+    }
+    for name, (option, value) in logged_values.items():
+        if _given(ctx, name) and asked[name] != value:
+            raise SearchError(
+                f"{option} {asked[name]:g}: the log {logged.path} was started with "
+                f"{option} {value:g}; {kept} (drop {option})"
+            )
+    log = asked["log"]
+    if log is not None and Path(log).absolute() != Path(logged.path).absolute():
+        raise SearchError(
+            f"--log {log}: a resumed search appends to the log it resumes ({logged.path}); "
+            "drop --log"
+        )
+    for name, option in (("gaits_dir", "--gaits-dir"), ("logs_dir", "--logs-dir")):
+        if _given(ctx, name):
+            raise SearchError(
+                f"{option}: a resumed search writes the output file named in its log "
+                f"({h.path(h.out)}); {kept}; drop {option}, or give --out FILE"
+            )
 
 
 REWARD_OPTION = typer.Option(
@@ -310,21 +424,44 @@ def search_cmd(
     _whole("--cycles", cycles)
     _whole("--measure-cycles", measure_cycles)
     _whole("--measure-repeats", measure_repeats)
-    _positive("--step-delay", step_delay)
-    if settle is not None and settle < 0:
-        raise SearchError(f"--settle: value {settle:g} must be >= 0 seconds")
+    _step_delay(step_delay)
+    _settle(settle)
 
     if resume is not None:
+        if reward == "all":
+            raise SearchError(
+                "--reward all cannot be combined with --resume (a log holds one preset)"
+            )
         logged = read_log(resume)
+        h = logged.header
+        if seed is None and h.robot == "sim" and config.robot == "sim" and h.seed is not None:
+            config = config.with_sim(seed=h.seed)  # the log records the simulator's seed
         asked = resolve_reward(reward, coef) if (reward or coef) else None
         check_compatible(logged, asked, robot_identity(config))
         if logged.finished:
             raise SearchError(f"{resume}: this search already finished; nothing to resume")
+        _check_resume_options(
+            ctx,
+            logged,
+            {
+                "cycles": cycles,
+                "step_delay": step_delay,
+                "settle": settle,
+                "rounds": rounds,
+                "measure_cycles": measure_cycles,
+                "measure_repeats": measure_repeats,
+                "log": log,
+            },
+        )
         plan = SearchPlan.from_log(logged, out)
-        check_output_folder(plan.out)
+        check_output_folder(
+            plan.out, None if out is not None else f"output file {plan.out} (named in the log)"
+        )
         common.console.print(
             f"resuming {resume}: {len(logged.evaluations)} of {plan.total} evaluations done"
-            + (" (truncated last line ignored)" if logged.truncated else "")
+            + (" (truncated last line ignored)" if logged.truncated else ""),
+            markup=False,
+            soft_wrap=True,
         )
         _execute(ctx, config, plan, invocation, resume_log=logged)
         return
@@ -363,11 +500,14 @@ def search_cmd(
         )
     for plan in plans:
         check_log_path(plan.log)
+    started = time.monotonic()
+    outcomes: list[tuple[SearchPlan, SearchOutcome]] = []
     for k, plan in enumerate(plans):
         if len(plans) > 1:
             common.console.print(f"[bold]preset {k + 1} of {len(plans)}: {plan.reward.name}")
         try:
-            _execute(ctx, config, plan, invocation)
+            label = f"time for '{plan.reward.name}'" if len(plans) > 1 else "total time"
+            outcomes.append((plan, _execute(ctx, config, plan, invocation, time_label=label)))
         except typer.Exit:
             rest = [p.reward.name for p in plans[k + 1 :]]
             if rest:
@@ -375,6 +515,11 @@ def search_cmd(
                     f"not yet searched: {', '.join(rest)} (run them with --reward NAME)"
                 )
             raise
+    if len(plans) > 1:
+        _library_summary(outcomes, config)
+        common.console.print(
+            f"total time {time.monotonic() - started:.1f} s for {len(plans)} presets"
+        )
 
 
 def refine_cmd(
@@ -406,15 +551,25 @@ def refine_cmd(
     _whole("--cycles", cycles)
     _whole("--measure-cycles", measure_cycles)
     _whole("--measure-repeats", measure_repeats)
-    _positive("--step-delay", step_delay)
+    _step_delay(step_delay)
+    _settle(settle)
     gait = load_gait(gait_file, config)
     if not gait.searched or gait.legs is None:
         raise GaitError(
             f"{gait_file}: has {len(gait.steps)} raw steps, not primitive pairs; refine works "
             "on searched gaits (a 'legs' field); run `hsagait search` to make one"
         )
+    if reward == "all":
+        raise SearchError("refine: --reward all is for `hsagait search`; refine takes one preset")
     if reward is not None or coef is not None:
         r = resolve_reward(reward, coef)
+        stored = None if gait.reward is None else reward_from_dict(gait.reward, str(gait_file))
+        if out is None and stored is not None and not r.same_as(stored):
+            raise SearchError(
+                f"{gait_file}: searched for reward {stored.describe()}, not {r.describe()}; "
+                "refining in place would overwrite it: give --out FILE to write the refined "
+                "gait elsewhere"
+            )
     elif gait.reward is not None:
         r = reward_from_dict(gait.reward, str(gait_file))
     else:
