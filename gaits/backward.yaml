@@ -31,4 +31,4 @@ provenance:
   search_reward: 0.025283686996265688
   round_rewards:
   - {before: 9.0929585378624e-05, after: 0.025283686996265688}
-  log: logs/search-backward-20261213-165723.jsonl
+  log: gaits/logs/search-backward-20261213-165723.jsonl

@@ -31,4 +31,4 @@ provenance:
   search_reward: 0.012427845229440796
   round_rewards:
   - {before: -0.00013320100055682949, after: 0.012427845229440796}
-  log: logs/search-forward-20261213-165723.jsonl
+  log: gaits/logs/search-forward-20261213-165723.jsonl

@@ -31,4 +31,4 @@ provenance:
   search_reward: 0.010420622234635626
   round_rewards:
   - {before: -2.1569889092494244e-05, after: 0.010420622234635626}
-  log: logs/search-left-20261213-165723.jsonl
+  log: gaits/logs/search-left-20261213-165723.jsonl

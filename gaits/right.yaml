@@ -31,4 +31,4 @@ provenance:
   search_reward: 0.019277465117411033
   round_rewards:
   - {before: -4.1155975989550925e-05, after: 0.019277465117411033}
-  log: logs/search-right-20261213-165723.jsonl
+  log: gaits/logs/search-right-20261213-165723.jsonl

@@ -31,4 +31,4 @@ provenance:
   search_reward: 0.04085377733269553
   round_rewards:
   - {before: -0.000580802719982773, after: 0.04085377733269553}
-  log: logs/search-turn-left-20261213-165723.jsonl
+  log: gaits/logs/search-turn-left-20261213-165723.jsonl

@@ -31,4 +31,4 @@ provenance:
   search_reward: 0.026174278236966452
   round_rewards:
   - {before: 0.0003541674803115431, after: 0.026174278236966452}
-  log: logs/search-turn-right-20261213-165723.jsonl
+  log: gaits/logs/search-turn-right-20261213-165723.jsonl

@@ -106,6 +106,7 @@ def check_servo_link(config: RobotConfig, port: str | None) -> list[Check]:
 
 def _link_checks(bus: ServoBus) -> list[Check]:
     from hsagait.hardware import protocol as p
+    from hsagait.hardware.link import NoAnswerError
 
     try:
         bus.handshake()
@@ -113,6 +114,15 @@ def _link_checks(bus: ServoBus) -> list[Check]:
     except HsagaitError as exc:
         if "I2C" in str(exc):
             return [Check("servo link", False, _pca_fix(str(exc)))]
+        if isinstance(exc, NoAnswerError):  # its own hint would be "run hsagait doctor"
+            return [
+                Check(
+                    "servo link",
+                    False,
+                    f"the firmware stopped answering ({exc.problem}): check the USB cable "
+                    f"(short, data-capable, no unpowered hub) and that the Teensy stays powered",
+                )
+            ]
         return [Check("servo link", False, str(exc))]
     out = []
     if st.has(p.Flag.I2C_ERROR) or st.i2c_errors:

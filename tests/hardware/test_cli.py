@@ -237,3 +237,20 @@ def test_hold_is_checked_before_the_port_opens(args):
 def test_servo_help_gives_the_channel_range():
     result = run("servo", "set", "--help")
     assert result.exit_code == 0 and "PCA9685 output, 0-15" in result.stdout
+
+
+def test_doctor_link_check_never_says_run_the_doctor():
+    from hsagait.cli.devices import _link_checks
+    from hsagait.hardware.link import NoAnswerError
+
+    class Silent:
+        def handshake(self) -> None:
+            raise NoAnswerError(
+                "servo device on X: HELLO failed after 4 attempt(s): no reply within 0.2 s; "
+                "check the USB cable and that the hsagait firmware runs (`hsagait doctor`)",
+                "HELLO failed after 4 attempt(s): no reply within 0.2 s",
+            )
+
+    [check] = _link_checks(Silent())  # type: ignore[arg-type]
+    assert not check.ok and "hsagait doctor" not in check.detail
+    assert check.detail.startswith("the firmware stopped answering (HELLO failed after 4")
