@@ -13,6 +13,12 @@ steps:
 - [1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0]
 - [0.5, 0.5, 0.5, 0.5, 0.0, 1.0, 1.0, 0.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
 step_delay: 0.1
+velocity:
+  mean: [0.0012156009160393772, 0.001029639345651434, 0.015480112987084649]
+  std: [0.00019397518495218758, 0.00010936208906195288, 0.0012883993937976694]
+  cycles: 10
+  repeats: 5
+  step_delay: 0.1
 provenance:
   source: hand-crafted forward gait of Kaarthik et al. 2022 (11 phases, 100 ms), the paper's baseline
   phases: [extend all legs, contract A and C, bend C forward, bend A forward, contract B, contract D,
