@@ -266,7 +266,7 @@ def check_compatible(log: SearchLog, reward: Reward | None, identity: Mapping[st
     if h.robot == "sim" and identity.get("seed") != h.seed:
         raise SearchError(
             f"{where}: log was written on the simulator with seed {h.seed}, this is seed "
-            f"{identity.get('seed')}; resume with --seed {h.seed}"
+            f"{identity.get('seed')}; resume with --seed {h.seed} (or give no --seed)"
         )
     if identity["config_fingerprint"] != h.config_fingerprint:
         raise SearchError(
