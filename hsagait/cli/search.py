@@ -396,6 +396,23 @@ MEASURE_REPEATS_OPTION = typer.Option(
 )
 
 
+def _check_run_options(
+    rounds: int,
+    cycles: int | None,
+    measure_cycles: int,
+    measure_repeats: int,
+    step_delay: float | None,
+    settle: float | None,
+) -> None:
+    """The options search and refine share, checked before anything moves."""
+    _whole("--rounds", rounds)
+    _whole("--cycles", cycles)
+    _whole("--measure-cycles", measure_cycles)
+    _whole("--measure-repeats", measure_repeats)
+    _step_delay(step_delay)
+    _settle(settle)
+
+
 def search_cmd(
     ctx: typer.Context,
     reward: str | None = REWARD_OPTION,
@@ -420,12 +437,7 @@ def search_cmd(
     """Teach the robot a gait with Algorithm 1 (196 evaluations per round)."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     invocation = _Invocation(common.state(ctx).config_path, robot, seed, realtime)
-    _whole("--rounds", rounds)
-    _whole("--cycles", cycles)
-    _whole("--measure-cycles", measure_cycles)
-    _whole("--measure-repeats", measure_repeats)
-    _step_delay(step_delay)
-    _settle(settle)
+    _check_run_options(rounds, cycles, measure_cycles, measure_repeats, step_delay, settle)
 
     if resume is not None:
         if reward == "all":
@@ -547,12 +559,7 @@ def refine_cmd(
     """Refine a searched gait: Algorithm 1 started from it, --rounds times."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     invocation = _Invocation(common.state(ctx).config_path, robot, seed, realtime)
-    _whole("--rounds", rounds)
-    _whole("--cycles", cycles)
-    _whole("--measure-cycles", measure_cycles)
-    _whole("--measure-repeats", measure_repeats)
-    _step_delay(step_delay)
-    _settle(settle)
+    _check_run_options(rounds, cycles, measure_cycles, measure_repeats, step_delay, settle)
     gait = load_gait(gait_file, config)
     if not gait.searched or gait.legs is None:
         raise GaitError(
