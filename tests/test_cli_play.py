@@ -1,19 +1,10 @@
 from __future__ import annotations
 
-import re
-
 import pytest
 import yaml
-from typer.testing import CliRunner
 
 from hsagait import __version__
-from hsagait.cli.app import app
-
-runner = CliRunner()
-
-
-def run(*args: str):
-    return runner.invoke(app, list(args))
+from tests.cli import one_line_error, run
 
 
 def test_version_and_help():
@@ -23,16 +14,6 @@ def test_version_and_help():
     for command in ("play", "gaits"):
         assert command in result.stdout
     assert run("play", "--help").exit_code == 0
-
-
-def one_line_error(result, pattern: str) -> None:
-    assert result.exit_code == 1, result.output
-    assert result.exception is None or isinstance(result.exception, SystemExit)
-    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error: ")
-    assert re.search(pattern, lines[0]), lines[0]
-    assert "Traceback" not in result.output
 
 
 @pytest.mark.parametrize(
@@ -132,11 +113,7 @@ def test_sigterm_unwinds_like_ctrl_c(repo, tmp_path):
     ],
 )
 def test_usage_errors_are_one_line_too(args, pattern):
-    result = run(*args)
-    assert result.exit_code == 2, result.output
-    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    assert re.search(pattern, lines[0]), lines[0]
+    one_line_error(run(*args), pattern, exit_code=2)
 
 
 def test_simulator_note_only_when_nothing_chose_the_robot(repo, tmp_path, monkeypatch):

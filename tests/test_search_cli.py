@@ -8,7 +8,6 @@ import shlex
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from hsagait.cli import common
 from hsagait.cli.app import app
@@ -16,23 +15,10 @@ from hsagait.config import load_config
 from hsagait.gait import gait_files, load_gait, neutral_pairs
 from hsagait.reward import preset
 from hsagait.searchlog import LogHeader, LogWriter, robot_identity
+from tests.cli import one_line_error, run, runner
 from tests.search_fakes import Interrupting
 
-runner = CliRunner()
 FAST = ["--cycles", "1", "--measure-cycles", "1", "--measure-repeats", "1"]
-
-
-def run(*args: str):  # type: ignore[no-untyped-def]
-    return runner.invoke(app, list(args))
-
-
-def one_line_error(result, pattern: str) -> None:  # type: ignore[no-untyped-def]
-    assert result.exit_code == 1, result.output
-    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error: ")
-    assert re.search(pattern, lines[0]), lines[0]
-    assert "Traceback" not in result.output
 
 
 @pytest.fixture

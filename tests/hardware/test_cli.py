@@ -9,13 +9,11 @@ import cv2
 import numpy as np
 import pytest
 import yaml
-from typer.testing import CliRunner
 
-from hsagait.cli.app import app
 from hsagait.hardware import ports
 from hsagait.hardware.ports import PortInfo
+from tests.cli import one_line_error, run
 
-runner = CliRunner()
 GAITS = Path(__file__).resolve().parents[2] / "gaits"
 
 
@@ -23,10 +21,6 @@ GAITS = Path(__file__).resolve().parents[2] / "gaits"
 def _clean_cwd(tmp_path, monkeypatch):
     """Run each command in an empty folder: no developer's ./hsagait.yaml leaks in."""
     monkeypatch.chdir(tmp_path)
-
-
-def run(*args: str, input: str | None = None):
-    return runner.invoke(app, list(args), input=input)
 
 
 def test_ports_marks_teensys(monkeypatch):
@@ -159,11 +153,7 @@ def test_doctor_checks_camera_and_both_tags(device, tmp_path):
     ],
 )
 def test_bad_input_gives_one_line(args, pattern):
-    result = run(*args)
-    assert result.exit_code == 1, result.output
-    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    assert re.search(pattern, lines[0]), lines[0]
+    one_line_error(run(*args), pattern)
 
 
 def test_doctor_all_good_with_camera_frames(device, config, tmp_path):
