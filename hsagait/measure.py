@@ -15,8 +15,9 @@ from pathlib import Path
 
 from hsagait.errors import GaitError, RigError
 from hsagait.evaluate import Measurement, evaluate, measure_pose
-from hsagait.gait import Gait, Velocity, save_gait
+from hsagait.gait import Gait, Velocity
 from hsagait.rig import NEUTRAL, Pose, Rig
+from hsagait.searchrun import save_with_backup
 
 Recover = Callable[[Pose], None]
 
@@ -82,8 +83,9 @@ def measure_gait(
     return velocity_from(runs, step_delay), runs
 
 
-def store_velocity(path: Path, gait: Gait, velocity: Velocity) -> Gait:
-    """Write ``velocity`` into the gait file at ``path`` (atomically); return the new gait."""
+def store_velocity(path: Path, gait: Gait, velocity: Velocity) -> tuple[Gait, Path | None]:
+    """Write ``velocity`` into the gait file at ``path`` (atomically), the previous version
+    kept in ``<folder>/.history/`` as the search does; return the new gait and that copy."""
     updated = gait.with_(velocity=velocity)
-    save_gait(updated, path)
-    return updated
+    backup = save_with_backup(updated, path)
+    return updated, backup

@@ -12,7 +12,7 @@ from hsagait.errors import GaitError
 from hsagait.gait import Gait, Velocity, load_gait
 from hsagait.measure import measure_gait, store_velocity
 from hsagait.rig import Pose, Rig
-from hsagait.trace.plots import plot_velocities
+from hsagait.trace.plots import check_plot_path, plot_velocities
 
 
 def _recover(rig: Rig):  # type: ignore[no-untyped-def]
@@ -39,6 +39,11 @@ def _recover(rig: Rig):  # type: ignore[no-untyped-def]
             raise KeyboardInterrupt from None
 
     return ask
+
+
+def _label(path: Path, gait: Gait) -> str:
+    """A gait as `hsagait gaits` lists it: the file stem, plus the gait's own name if it differs."""
+    return path.stem if gait.name == path.stem else f"{path.stem} ({gait.name})"
 
 
 def _table(rows: list[tuple[str, Velocity, float]], body_length: float, title: str) -> Table:
@@ -83,17 +88,19 @@ def measure(
             raise GaitError(f"{label}: value {value} must be a whole number >= 1")
     if step_delay is not None and not step_delay > 0:
         raise GaitError(f"--step-delay: value {step_delay:g} must be greater than 0 seconds")
-    if plot is not None and str(plot.parent) and not plot.parent.is_dir():
-        raise GaitError(f"--plot: folder {plot.parent} does not exist")
+    if plot is not None:
+        check_plot_path(plot)
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     gaits: list[tuple[Path, Gait]] = [(p, load_gait(p, config)) for p in gait_files]
     rows: list[tuple[str, Velocity, float]] = []
+    kept: list[tuple[Path, Path | None]] = []
     with common.open_rig(ctx, config) as rig:
         recover = _recover(rig)
         for path, gait in gaits:
             delay = step_delay if step_delay is not None else (gait.step_delay or config.step_delay)
+            label = _label(path, gait)
             common.err_console.print(
-                f"measuring {gait.name}: {repeats} x {cycles} cycles at {delay:g} s/step"
+                f"measuring {label}: {repeats} x {cycles} cycles at {delay:g} s/step"
             )
             velocity, _ = measure_gait(
                 rig,
@@ -105,8 +112,9 @@ def measure(
                 recover=recover,
             )
             if store:
-                store_velocity(path, gait, velocity)
-            rows.append((gait.name, velocity, len(gait.steps) * delay))
+                _, backup = store_velocity(path, gait, velocity)
+                kept.append((path, backup))
+            rows.append((label, velocity, len(gait.steps) * delay))
     common.console.print(
         _table(
             rows,
@@ -115,11 +123,13 @@ def measure(
             "(mean ± standard deviation)",
         )
     )
-    if store:
-        common.console.print(f"stored in {', '.join(str(p) for p, _ in gaits)}")
+    for path, backup in kept:
+        previous = f" (previous version kept as {backup})" if backup is not None else ""
+        common.console.print(f"stored in {path}{previous}", markup=False, soft_wrap=True)
     if plot is not None:
-        plot_velocities([(name, v) for name, v, _ in rows], config.body_length, plot)
-        common.console.print(f"plot: {plot}")
+        backup = plot_velocities([(name, v) for name, v, _ in rows], config.body_length, plot)
+        kept_plot = f" (previous kept as {backup})" if backup else ""
+        common.console.print(f"plot: {plot}{kept_plot}", markup=False, soft_wrap=True)
 
 
 def register(app: typer.Typer) -> None:

@@ -10,7 +10,7 @@ from hsagait.cli import common
 from hsagait.config import RobotConfig
 from hsagait.errors import RigError, TraceError
 from hsagait.rig import Rig
-from hsagait.trace import TraceResult, TraceStopped, load_library
+from hsagait.trace import TraceInterrupted, TraceResult, TraceStopped, load_library
 from hsagait.trace.library import GAIT_NAMES
 from hsagait.trace.openloop import PLANS, PRIMARY_GAITS, require_velocities, trace_open_loop
 from hsagait.trace.paths import (
@@ -24,7 +24,7 @@ from hsagait.trace.paths import (
     path_length,
     place,
 )
-from hsagait.trace.plots import plot_trace
+from hsagait.trace.plots import check_plot_path, plot_trace
 from hsagait.trace.scheduler import trace_closed_loop
 
 trace_app = typer.Typer(
@@ -47,11 +47,11 @@ CHECK_OPTION = typer.Option(
     None, "--check-every", help="Gait cycles between drift checks (default: config, 4)."
 )
 PLAN_OPTION = typer.Option(
-    "primary",
+    None,
     "--plan",
-    help="Open loop only. primary: primary gaits for the cycles their stored speed needs, "
-    "drift ignored (the paper's); model: the closed-loop scheduler run on the stored mean "
-    "velocities, drift included, then played blind.",
+    help="Open loop only (default primary). primary: primary gaits for the cycles their "
+    "stored speed needs, drift ignored (the paper's); model: the closed-loop scheduler run "
+    "on the stored mean velocities, drift included, then played blind.",
 )
 ANTICIPATE_OPTION = typer.Option(
     True,
@@ -99,7 +99,7 @@ def _run(
     shape: Polyline,
     placement: str,
     open_loop: bool,
-    plan: str,
+    plan: str | None,
     gaits: Path,
     log: Path | None,
     plot: Path | None,
@@ -113,9 +113,14 @@ def _run(
 ) -> None:
     _check_options(tolerance, check_every)
     check_placement(placement)
-    config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
-    if plan not in PLANS:
+    if plan is not None and plan not in PLANS:
         raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'primary' or 'model'")
+    if plan is not None and not open_loop:
+        raise TraceError(
+            f"--plan {plan}: --plan applies to --open-loop only; add --open-loop or drop --plan"
+        )
+    plan = plan or "primary"
+    config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     needed = PRIMARY_GAITS if open_loop and plan == "primary" else GAIT_NAMES
     library = load_library(gaits, config, needed)
     if open_loop:
@@ -123,9 +128,9 @@ def _run(
     stem = f"trace-{label}{'-open' if open_loop else ''}"
     log_path = log if log is not None else Path(f"{stem}.csv")
     plot_path = plot if plot is not None else Path(f"{stem}.png")
-    for what, target in (("--log", log_path), ("--plot", plot_path)):
-        if str(target.parent) and not target.parent.is_dir():
-            raise TraceError(f"{what}: folder {target.parent} does not exist")
+    if str(log_path.parent) and not log_path.parent.is_dir():
+        raise TraceError(f"--log: folder {log_path.parent} does not exist")
+    check_plot_path(plot_path)
     if placement != "robot":
         path = place(shape, placement, config.workspace)
         check_in_workspace(path, config.workspace, label)
@@ -165,25 +170,59 @@ def _run(
                     anticipate=anticipate,
                 )
         except TraceStopped as stop:
+            # The stop reason goes out once, as the app's `error:` line (exit 1).
             _report(stop.result, label, plot_path, config)
+            raise
+        except TraceInterrupted as interrupt:
+            # One line saying what was kept; the app then reports the interrupt (exit 130).
+            _report_interrupt(interrupt.result, label, plot_path, config)
             raise
     _report(result, label, plot_path, config)
 
 
+def _plot(result: TraceResult, label: str, plot_path: Path, config: RobotConfig) -> Path | None:
+    """Plot a run that logged anything; return where the previous plot was kept."""
+    s = result.summary
+    title = (
+        f"{label}, {s.mode}{' (partial)' if s.stopped else ''}: "
+        f"RMS {1000 * s.rms_cross_track:.1f} mm, "
+        f"max {1000 * s.max_cross_track:.1f} mm, {s.corrections} corrections"
+    )
+    return plot_trace([(s.mode, result.log)], plot_path, config.workspace, title)
+
+
+def _kept(backup: Path | None) -> str:
+    return f" (previous kept as {backup})" if backup is not None else ""
+
+
 def _report(result: TraceResult, label: str, plot_path: Path, config: RobotConfig) -> None:
-    if result.log.rows:
-        s = result.summary
-        title = (
-            f"{label}, {s.mode}: RMS {1000 * s.rms_cross_track:.1f} mm, "
-            f"max {1000 * s.max_cross_track:.1f} mm, {s.corrections} corrections"
-        )
-        plot_trace([(s.mode, result.log)], plot_path, config.workspace, title)
-    for line in result.summary.lines():
+    plot_backup = _plot(result, label, plot_path, config) if result.log.rows else None
+    for line in result.summary.lines(with_stop=False):
         common.console.print(line)
     if result.log_path is not None:
-        common.console.print(f"pose log: {result.log_path}")
+        common.console.print(
+            f"pose log: {result.log_path}{_kept(result.log_backup)}", markup=False, soft_wrap=True
+        )
     if result.log.rows:
-        common.console.print(f"plot: {plot_path}")
+        common.console.print(f"plot: {plot_path}{_kept(plot_backup)}", markup=False, soft_wrap=True)
+
+
+def _report_interrupt(
+    result: TraceResult, label: str, plot_path: Path, config: RobotConfig
+) -> None:
+    if result.log_path is None:
+        common.err_console.print("nothing logged yet; no files written", soft_wrap=True)
+        return
+    try:
+        plot_backup = _plot(result, label, plot_path, config)
+        plotted = f", plot {plot_path}{_kept(plot_backup)}"
+    except TraceError as exc:
+        plotted = f"; no plot ({exc})"
+    common.err_console.print(
+        f"partial pose log: {result.log_path}{_kept(result.log_backup)}{plotted}",
+        markup=False,
+        soft_wrap=True,
+    )
 
 
 @trace_app.command("letter")
@@ -197,7 +236,7 @@ def letter_cmd(
     ),
     placement: str = _place_option("center"),
     open_loop: bool = OPEN_LOOP_OPTION,
-    plan: str = PLAN_OPTION,
+    plan: str | None = PLAN_OPTION,
     gaits: Path = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,
@@ -237,7 +276,7 @@ def path_cmd(
     file: Path = typer.Argument(..., help="Polyline: CSV (x,y per line, m) or YAML (points:)."),
     placement: str = _place_option("table"),
     open_loop: bool = OPEN_LOOP_OPTION,
-    plan: str = PLAN_OPTION,
+    plan: str | None = PLAN_OPTION,
     gaits: Path = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,

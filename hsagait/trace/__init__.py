@@ -1,6 +1,6 @@
 """Tracing: paths and letters, segment decomposition, closed-loop scheduling, open loop."""
 
-from hsagait.trace.driver import TraceResult, TraceStopped
+from hsagait.trace.driver import TraceInterrupted, TraceResult, TraceStopped
 from hsagait.trace.library import GAIT_NAMES, GaitLibrary, load_library
 from hsagait.trace.openloop import plan_open_loop, trace_open_loop
 from hsagait.trace.paths import letter, load_path
@@ -11,6 +11,7 @@ __all__ = [
     "GAIT_NAMES",
     "GaitLibrary",
     "Segment",
+    "TraceInterrupted",
     "TraceResult",
     "TraceStopped",
     "decompose",

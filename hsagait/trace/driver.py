@@ -36,6 +36,18 @@ class TraceStopped(TraceError):
         self.result = result
 
 
+class TraceInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM) during a trace: the robot is at neutral and the partial log saved.
+
+    A KeyboardInterrupt, so callers that only know Ctrl-C still see one; ``result`` holds the
+    partial log and summary.
+    """
+
+    def __init__(self, result: TraceResult) -> None:
+        super().__init__("trace interrupted")
+        self.result = result
+
+
 class _Stop(Exception):
     """Internal: a safety stop with its one-line reason (and the pose that caused it)."""
 
@@ -52,6 +64,7 @@ class TraceResult:
     log: PoseLog
     summary: Summary
     log_path: Path | None
+    log_backup: Path | None = None  # where the previous file at log_path was kept
 
 
 class GaitPlayer(Protocol):
@@ -84,6 +97,7 @@ class Driver:
         self.lost_tag_timeout = rig.config.tags.lost_tag_timeout
         self.cycles_played = 0
         self.segments: list[Segment] = []
+        self.log_backup: Path | None = None
 
     def say(self, text: str) -> None:
         if self.observer is not None:
@@ -171,8 +185,12 @@ class Driver:
         moved becomes :class:`TraceStopped`; an error before it moved passes through."""
         reason: str | None = None
         early: HsagaitError | None = None
+        interrupted = False
         try:
             yield
+        except KeyboardInterrupt:
+            interrupted = True
+            reason = "interrupted"
         except _Stop as stop:
             reason = str(stop)
             if self.cycles_played == 0:
@@ -186,7 +204,9 @@ class Driver:
             if reason is not None:
                 self.log.stopped = reason
             if log_path is not None and (self.log.rows or reason is None):
-                self.log.save(log_path)
+                self.log_backup = self.log.save(log_path)
+        if interrupted:
+            raise TraceInterrupted(self.result(log_path if self.log.rows else None)) from None
         if early is not None:
             raise early
         if reason is not None:
@@ -197,7 +217,9 @@ class Driver:
             )
 
     def result(self, log_path: Path | None) -> TraceResult:
-        return TraceResult(list(self.segments), self.log, self.log.summary(), log_path)
+        return TraceResult(
+            list(self.segments), self.log, self.log.summary(), log_path, self.log_backup
+        )
 
 
 def chunk(remaining: float, rate: float | None, most: int) -> int:

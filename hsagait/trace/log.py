@@ -5,11 +5,14 @@ from __future__ import annotations
 import csv
 import io
 import math
+import shutil
 from dataclasses import dataclass, field
+from datetime import datetime
 from pathlib import Path
 
 from hsagait.errors import TraceError
 from hsagait.rig import Pose
+from hsagait.searchrun import HISTORY_FOLDER
 from hsagait.trace.paths import Polyline, cross_track_error
 from hsagait.yamlio import atomic_write_text
 
@@ -66,7 +69,9 @@ class Summary:
     stopped: str | None = None
     approach_duration: float = 0.0
 
-    def lines(self) -> list[str]:
+    def lines(self, with_stop: bool = True) -> list[str]:
+        """The summary as lines; ``with_stop=False`` leaves out the stop reason (for callers
+        that report it elsewhere, e.g. the CLI's ``error:`` line)."""
         out = [
             f"mode: {self.mode}",
             f"cross-track error: RMS {1000 * self.rms_cross_track:.1f} mm, "
@@ -81,7 +86,7 @@ class Summary:
             f"corrective gaits: {self.corrections} "
             f"({self.correction_cycles} cycles; {self.primary_cycles} primary cycles)",
         ]
-        if self.stopped:
+        if self.stopped and with_stop:
             out.append(f"stopped early: {self.stopped}")
         return out
 
@@ -172,15 +177,42 @@ class PoseLog:
             )
         return buffer.getvalue()
 
-    def save(self, path: Path) -> None:
-        """Write the log as CSV, atomically."""
+    def save(self, path: Path) -> Path | None:
+        """Write the log as CSV, atomically; an existing file is first kept in ``.history/``.
+        Returns where the previous file was kept (None if there was none)."""
         path = Path(path)
         if str(path.parent) and not path.parent.is_dir():
             raise TraceError(f"{path}: folder {path.parent} does not exist")
+        backup = keep_previous(path)
         try:
             atomic_write_text(path, self.to_csv())
         except OSError as exc:
             raise TraceError(f"{path}: cannot write the pose log ({exc.strerror or exc})") from None
+        return backup
+
+
+def keep_previous(path: Path) -> Path | None:
+    """Copy an existing ``path`` to ``<folder>/.history/<stem>.<time><suffix>`` (the layout
+    the search uses for gaits) before it is overwritten; None if there is nothing to keep."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    history = path.parent / HISTORY_FOLDER
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    try:
+        history.mkdir(exist_ok=True)
+        backup = history / f"{path.stem}.{stamp}{path.suffix}"
+        k = 1
+        while backup.exists():
+            backup = history / f"{path.stem}.{stamp}-{k}{path.suffix}"
+            k += 1
+        shutil.copy2(path, backup)
+    except OSError as exc:
+        raise TraceError(
+            f"{path}: cannot keep the previous version in {history} "
+            f"({exc.strerror or exc}); nothing was overwritten"
+        ) from None
+    return backup
 
 
 def read_log_csv(path: Path) -> list[dict[str, str]]:

@@ -4,15 +4,16 @@ velocity bar chart (like the paper's velocity figure). Matplotlib with the Agg b
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 from hsagait.config import WorkspaceConfig
 from hsagait.errors import TraceError
 from hsagait.gait import Velocity
-from hsagait.trace.log import CORRECTION, PoseLog
+from hsagait.trace.log import CORRECTION, PoseLog, keep_previous
+from hsagait.yamlio import atomic_write_bytes
+
+PLOT_SUFFIX = ".png"
 
 
 def _pyplot():  # type: ignore[no-untyped-def]
@@ -24,30 +25,27 @@ def _pyplot():  # type: ignore[no-untyped-def]
     return plt
 
 
-def _save(fig, path: Path) -> None:  # type: ignore[no-untyped-def]
+def check_plot_path(path: Path, option: str = "--plot") -> None:
+    """Refuse a plot path that is not a .png in an existing folder (the plots are PNG)."""
     path = Path(path)
+    if path.suffix.lower() != PLOT_SUFFIX:
+        raise TraceError(f"{option}: {path} must end in {PLOT_SUFFIX} (the plot is a PNG image)")
     if str(path.parent) and not path.parent.is_dir():
-        raise TraceError(f"{path}: folder {path.parent} does not exist")
+        raise TraceError(f"{option}: folder {path.parent} does not exist")
+
+
+def _save(fig, path: Path) -> Path | None:  # type: ignore[no-untyped-def]
+    """Write ``fig`` as PNG, atomically; an existing file is first kept in ``.history/``."""
+    path = Path(path)
+    check_plot_path(path, "plot")
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=120)
+    backup = keep_previous(path)
     try:
-        _atomic_write_bytes(path, buffer.getvalue())
+        atomic_write_bytes(path, buffer.getvalue())
     except OSError as exc:
         raise TraceError(f"{path}: cannot write the plot ({exc.strerror or exc})") from None
-
-
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Temp file in the same folder, fsync, rename: a reader never sees half a PNG."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    return backup
 
 
 def plot_trace(
@@ -55,8 +53,9 @@ def plot_trace(
     path: Path,
     workspace: WorkspaceConfig,
     title: str = "",
-) -> None:
-    """Target path, each run's actual path (approach dotted), start, end and corrections."""
+) -> Path | None:
+    """Target path, each run's actual path (approach dotted), start, end and corrections.
+    Returns where the previous file at ``path`` was kept (None if there was none)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8.6, 6.4))
     try:
@@ -119,15 +118,16 @@ def plot_trace(
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
         ax.grid(alpha=0.3)
         fig.tight_layout()
-        _save(fig, path)
+        return _save(fig, path)
     finally:
         plt.close(fig)
 
 
 def plot_velocities(
     rows: Sequence[tuple[str, Velocity]], body_length: float, path: Path, title: str = ""
-) -> None:
-    """Bar chart of mean velocity per gait cycle with spread: x, y in BL/cycle, θ in rad/cycle."""
+) -> Path | None:
+    """Bar chart of mean velocity per gait cycle with spread: x, y in BL/cycle, θ in rad/cycle.
+    Returns where the previous file at ``path`` was kept (None if there was none)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(max(5.0, 1.3 * len(rows) + 2), 4.2))
     try:
@@ -153,6 +153,6 @@ def plot_velocities(
         ax.legend(fontsize=8)
         ax.grid(axis="y", alpha=0.3)
         fig.tight_layout()
-        _save(fig, path)
+        return _save(fig, path)
     finally:
         plt.close(fig)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from pathlib import Path
 
 import pytest
@@ -205,3 +207,132 @@ def test_trace_on_the_simulator(tmp_path: Path, monkeypatch):
     assert len(rows) >= 3
     assert "final position error" in result.stdout
     assert (tmp_path / "trace-short.png").read_bytes().startswith(PNG)
+
+
+def _interrupt_after(monkeypatch, plays: int) -> None:
+    """Ctrl-C during the ``plays``-th gait played by the trace driver."""
+    from hsagait.trace import driver
+
+    calls = {"n": 0}
+    real = driver.play_steps
+
+    def play(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] >= plays:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(driver, "play_steps", play)
+
+
+def test_interrupted_trace_keeps_the_previous_log_and_plots_the_partial(
+    fake, tmp_path: Path, monkeypatch
+):
+    assert run("trace", "letter", "N", "--size", "0.2").exit_code == 0
+    old_csv = (tmp_path / "trace-N.csv").read_bytes()
+    old_png = (tmp_path / "trace-N.png").read_bytes()
+    _interrupt_after(monkeypatch, 3)
+    result = run("trace", "letter", "N", "--size", "0.2")
+    assert result.exit_code == 130, result.output
+    assert "Traceback" not in result.output
+    history = tmp_path / ".history"
+    kept_csv = sorted(history.glob("trace-N.*.csv"))
+    kept_png = sorted(history.glob("trace-N.*.png"))
+    assert len(kept_csv) == 1 and kept_csv[0].read_bytes() == old_csv
+    assert len(kept_png) == 1 and kept_png[0].read_bytes() == old_png
+    # One line says what was kept where, then the app's interrupt line.
+    lines = [ln for ln in result.stderr.splitlines() if ln.startswith(("partial", "interrupted"))]
+    assert lines[0] == (
+        f"partial pose log: trace-N.csv (previous kept as {kept_csv[0].relative_to(tmp_path)}), "
+        f"plot trace-N.png (previous kept as {kept_png[0].relative_to(tmp_path)})"
+    )
+    assert lines[1].startswith("interrupted")
+    partial = read_log_csv(tmp_path / "trace-N.csv")
+    assert 1 <= len(partial) < len(read_log_csv(kept_csv[0]))
+    new_png = (tmp_path / "trace-N.png").read_bytes()
+    assert new_png.startswith(PNG) and new_png != old_png  # no stale plot beside the log
+    assert fake[-1].robot.applied[-1] == NEUTRAL
+
+
+def test_interrupt_before_anything_logged_writes_nothing(fake, tmp_path: Path, monkeypatch):
+    from hsagait.trace import driver
+
+    def no_pose(self):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(driver.Driver, "read_pose", no_pose)
+    result = run("trace", "letter", "N", "--size", "0.2")
+    assert result.exit_code == 130
+    assert "nothing logged yet; no files written" in result.stderr
+    assert not (tmp_path / "trace-N.csv").exists() and not (tmp_path / "trace-N.png").exists()
+
+
+def test_written_files_get_the_usual_mode(fake, tmp_path: Path):
+    old = os.umask(0o022)
+    try:
+        assert run("trace", "letter", "N", "--size", "0.2").exit_code == 0
+        assert run("measure", "gaits/forward.yaml", "-n", "2", "-r", "2", "--plot", "v.png")
+    finally:
+        os.umask(old)
+    for name in ("trace-N.csv", "trace-N.png", "v.png", "gaits/forward.yaml"):
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o644, name
+
+
+def test_plan_needs_open_loop(fake, tmp_path: Path):
+    for plan in ("model", "primary"):
+        one_line_error(
+            run("trace", "letter", "N", "--plan", plan),
+            rf"--plan {plan}: --plan applies to --open-loop only",
+        )
+    assert fake == []
+
+
+@pytest.mark.parametrize("command", [["measure", "gaits/forward.yaml"], ["trace", "letter", "N"]])
+def test_plot_must_be_png(fake, tmp_path: Path, command: list[str]):
+    one_line_error(run(*command, "--plot", "v.txt"), r"--plot: v.txt must end in .png")
+    assert not (tmp_path / "v.txt").exists()
+    assert fake == []
+
+
+@pytest.mark.parametrize("open_loop", [[], ["--open-loop"]])
+def test_stop_reason_is_printed_once(fake, tmp_path: Path, open_loop: list[str]):
+    fake.motions["forward"] = (0.002, 0.003, 0.0)
+    (tmp_path / "long.csv").write_text("0,0\n0.2,0\n", encoding="utf-8")
+    result = run(
+        "trace", "path", "long.csv", "--place", "robot", "--tolerance", "1", "1", "1", *open_loop
+    )
+    assert result.exit_code == 1, result.output
+    assert result.stdout.count("cage wall") == 0 and "stopped early" not in result.stdout
+    assert result.stderr.count("cage wall") == 1
+    assert "final position error" in result.stdout  # the figures of the partial run
+    stem = "trace-long-open" if open_loop else "trace-long"
+    assert f"pose log: {stem}.csv" in result.stdout
+    assert (tmp_path / f"{stem}.png").read_bytes().startswith(PNG)
+
+
+def test_measure_keeps_the_previous_gait_version(fake, tmp_path: Path):
+    before = (tmp_path / "gaits" / "forward.yaml").read_bytes()
+    result = run("measure", "gaits/forward.yaml", "-n", "2", "-r", "2")
+    assert result.exit_code == 0, result.output
+    kept = sorted((tmp_path / "gaits" / ".history").glob("forward.*.yaml"))
+    assert len(kept) == 1 and kept[0].read_bytes() == before
+    assert (
+        f"stored in gaits/forward.yaml (previous version kept as {kept[0].relative_to(tmp_path)})"
+        in (result.stdout.replace("\n", ""))
+    )
+    # --no-store writes nothing and keeps nothing.
+    assert run("measure", "gaits/forward.yaml", "-n", "2", "-r", "2", "--no-store").exit_code == 0
+    assert len(list((tmp_path / "gaits" / ".history").iterdir())) == 1
+
+
+def test_measure_labels_by_file_stem(fake, tmp_path: Path, monkeypatch):
+    monkeypatch.setattr(common.console, "width", 160)  # one table row per gait
+    long = tmp_path / "long"
+    long.mkdir()
+    (long / "b.yaml").write_bytes((tmp_path / "gaits" / "backward.yaml").read_bytes())
+    (long / "forward.yaml").write_bytes((tmp_path / "gaits" / "forward.yaml").read_bytes())
+    result = run("measure", "long/b.yaml", "long/forward.yaml", "-n", "2", "-r", "2")
+    assert result.exit_code == 0, result.output
+    labels = [ln.split("│")[1].strip() for ln in result.stdout.splitlines() if ln.count("│") > 2]
+    assert labels == ["b (backward)", "forward"]
+    assert "measuring b (backward):" in result.stderr

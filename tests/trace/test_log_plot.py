@@ -97,3 +97,33 @@ def test_plot_into_missing_folder_is_an_error(tmp_path: Path, config: RobotConfi
     log.add(Pose(0.0, 0.0, 0.0, 0.0), START, phase="path", segment=0)
     with pytest.raises(TraceError, match="does not exist"):
         plot_trace([("x", log)], tmp_path / "nope" / "p.png", config.workspace)
+
+
+def test_save_keeps_the_previous_log_in_history(tmp_path: Path):
+    log = PoseLog(path=((0.0, 0.0), (0.1, 0.0)), mode="closed loop")
+    log.add(Pose(0.0, 0.0, 0.0, 0.0), START, phase="path", segment=0)
+    target = tmp_path / "trace.csv"
+    assert log.save(target) is None  # nothing to keep yet
+    first = target.read_bytes()
+    log.add(Pose(1.0, 0.05, 0.0, 0.0), PRIMARY, phase="path", segment=0, gait="forward")
+    kept = log.save(target)
+    assert kept is not None and kept.parent == tmp_path / ".history"
+    assert kept.name.startswith("trace.") and kept.suffix == ".csv"
+    assert kept.read_bytes() == first and target.read_bytes() != first
+    second = target.read_bytes()
+    again = log.save(target)  # within the same second: a second copy, not an overwrite
+    assert again is not None and again != kept and again.read_bytes() == second
+    assert len(list((tmp_path / ".history").iterdir())) == 2
+
+
+def test_plot_must_be_a_png(tmp_path: Path, config: RobotConfig):
+    from hsagait.errors import TraceError
+
+    log = PoseLog(path=((0.0, 0.0), (0.1, 0.0)), mode="closed loop")
+    log.add(Pose(0.0, 0.0, 0.0, 0.0), START, phase="path", segment=0)
+    with pytest.raises(TraceError, match=r"p.txt must end in .png"):
+        plot_trace([("x", log)], tmp_path / "p.txt", config.workspace)
+    assert not (tmp_path / "p.txt").exists()
+    png = tmp_path / "P.PNG"  # the suffix in any case
+    assert plot_trace([("x", log)], png, config.workspace) is None
+    assert plot_trace([("x", log)], png, config.workspace).read_bytes() == png.read_bytes()

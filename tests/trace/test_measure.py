@@ -27,8 +27,12 @@ def test_measure_known_velocity(tmp_path: Path, config: RobotConfig):
     # Back to back: each run starts where the previous ended.
     assert runs[1].start == runs[0].end
     assert rig.robot.applied[-1] == NEUTRAL
-    store_velocity(path, gait, velocity)
+    before = path.read_bytes()
+    updated, kept = store_velocity(path, gait, velocity)
+    assert kept is not None and kept.parent == tmp_path / ".history"
+    assert kept.read_bytes() == before  # the previous version, as search keeps it
     again = load_gait(path, config)
+    assert again == updated
     assert again.velocity == velocity
     assert again.steps == gait.steps
 
