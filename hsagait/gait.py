@@ -25,7 +25,7 @@ from typing import Any
 
 from hsagait.config import N_SERVOS, STEP_DELAY_RANGE, RobotConfig
 from hsagait.errors import ConfigError, GaitError, choices, did_you_mean
-from hsagait.yamlio import atomic_write_text, dump_yaml, read_yaml
+from hsagait.yamlio import atomic_write_text, dump_yaml, keep_previous, read_yaml
 
 GAIT_FORMAT = 1
 NEUTRAL_NAME = "neutral"
@@ -305,6 +305,13 @@ def save_gait(gait: Gait, path: Path) -> None:
         atomic_write_text(path, dump_yaml(gait_to_dict(gait)))
     except OSError as exc:
         raise GaitError(f"{path}: cannot write ({exc.strerror or exc})") from None
+
+
+def save_with_backup(gait: Gait, out: Path) -> Path | None:
+    """Write ``gait`` to ``out``; an existing file is first copied to ``.history/``."""
+    backup = keep_previous(Path(out), GaitError)
+    save_gait(gait, out)
+    return backup
 
 
 def gait_files(folder: Path) -> list[Path]:

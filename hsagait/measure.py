@@ -15,9 +15,8 @@ from pathlib import Path
 
 from hsagait.errors import GaitError, RigError
 from hsagait.evaluate import Measurement, evaluate, measure_pose
-from hsagait.gait import Gait, Velocity
+from hsagait.gait import Gait, Velocity, save_with_backup
 from hsagait.rig import NEUTRAL, Pose, Rig
-from hsagait.searchrun import save_with_backup
 
 Recover = Callable[[Pose], None]
 

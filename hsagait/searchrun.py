@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-import shutil
 import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -20,9 +19,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from hsagait.errors import GaitError, HsagaitError, SearchError, TagNotVisible
+from hsagait.errors import HsagaitError, SearchError, TagNotVisible
 from hsagait.evaluate import Measurement, evaluate, measure_pose
-from hsagait.gait import Gait, Pair, Velocity, gait_from_pairs, save_gait
+from hsagait.gait import Gait, Pair, Velocity, gait_from_pairs, save_with_backup
 from hsagait.reward import Reward
 from hsagait.rig import NEUTRAL, Pose, Rig
 from hsagait.search import RoundEvent, SearchEvent, SearchResult, search
@@ -36,7 +35,6 @@ from hsagait.searchlog import (
 )
 
 Pairs = dict[str, Pair]
-HISTORY_FOLDER = ".history"
 MAX_CUTS = 5  # an evaluation cut this many times in a row stops the search
 
 
@@ -400,30 +398,6 @@ def check_log_path(log: Path) -> None:
         raise SearchError(
             f"--log {log}: folder {log.parent} is not writable ({exc.strerror or exc})"
         ) from None
-
-
-def save_with_backup(gait: Gait, out: Path) -> Path | None:
-    """Write ``gait`` to ``out``; an existing file is first copied to ``.history/``."""
-    out = Path(out)
-    backup = None
-    if out.exists():
-        history = out.parent / HISTORY_FOLDER
-        stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-        try:
-            history.mkdir(exist_ok=True)
-            backup = history / f"{out.stem}.{stamp}.yaml"
-            k = 1
-            while backup.exists():
-                backup = history / f"{out.stem}.{stamp}-{k}.yaml"
-                k += 1
-            shutil.copy2(out, backup)
-        except OSError as exc:
-            raise GaitError(
-                f"{out}: cannot keep the previous version in {history} "
-                f"({exc.strerror or exc}); nothing was overwritten"
-            ) from None
-    save_gait(gait, out)
-    return backup
 
 
 def measure_velocity(

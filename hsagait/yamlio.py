@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import shutil
 import stat
 import tempfile
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +68,33 @@ def _umask() -> int:
     current = os.umask(0)
     os.umask(current)
     return current
+
+
+HISTORY_FOLDER = ".history"  # previous versions of files hsagait overwrites, beside them
+
+
+def keep_previous(path: Path, error: type[HsagaitError] = HsagaitError) -> Path | None:
+    """Copy an existing ``path`` to ``<folder>/.history/<stem>.<time>[-k]<suffix>`` before it
+    is overwritten; return the copy, or None if there was nothing to keep."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    history = path.parent / HISTORY_FOLDER
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    try:
+        history.mkdir(exist_ok=True)
+        backup = history / f"{path.stem}.{stamp}{path.suffix}"
+        k = 1
+        while backup.exists():
+            backup = history / f"{path.stem}.{stamp}-{k}{path.suffix}"
+            k += 1
+        shutil.copy2(path, backup)
+    except OSError as exc:
+        raise error(
+            f"{path}: cannot keep the previous version in {history} "
+            f"({exc.strerror or exc}); nothing was overwritten"
+        ) from None
+    return backup
 
 
 def dump_yaml(data: Any) -> str:

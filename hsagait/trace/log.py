@@ -5,14 +5,12 @@ from __future__ import annotations
 import csv
 import io
 import math
-import shutil
 from dataclasses import dataclass, field
-from datetime import datetime
 from pathlib import Path
 
+from hsagait import yamlio
 from hsagait.errors import TraceError
 from hsagait.rig import Pose
-from hsagait.searchrun import HISTORY_FOLDER
 from hsagait.trace.paths import Polyline, cross_track_error
 from hsagait.yamlio import atomic_write_text
 
@@ -192,27 +190,8 @@ class PoseLog:
 
 
 def keep_previous(path: Path) -> Path | None:
-    """Copy an existing ``path`` to ``<folder>/.history/<stem>.<time><suffix>`` (the layout
-    the search uses for gaits) before it is overwritten; None if there is nothing to keep."""
-    path = Path(path)
-    if not path.is_file():
-        return None
-    history = path.parent / HISTORY_FOLDER
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    try:
-        history.mkdir(exist_ok=True)
-        backup = history / f"{path.stem}.{stamp}{path.suffix}"
-        k = 1
-        while backup.exists():
-            backup = history / f"{path.stem}.{stamp}-{k}{path.suffix}"
-            k += 1
-        shutil.copy2(path, backup)
-    except OSError as exc:
-        raise TraceError(
-            f"{path}: cannot keep the previous version in {history} "
-            f"({exc.strerror or exc}); nothing was overwritten"
-        ) from None
-    return backup
+    """:func:`hsagait.yamlio.keep_previous` for trace outputs (pose logs, plots)."""
+    return yamlio.keep_previous(path, TraceError)
 
 
 def read_log_csv(path: Path) -> list[dict[str, str]]:
