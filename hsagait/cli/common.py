@@ -78,6 +78,19 @@ def open_rig(ctx: typer.Context, config: RobotConfig) -> Rig:
     return make_rig(config)
 
 
+def ask_to_move_back() -> None:
+    """On hardware, wait for the user to carry the robot back; Ctrl-D/Ctrl-C stops the run."""
+    try:
+        typer.prompt(
+            "Move the robot back to the cage centre (tags visible), then press Enter",
+            default="",
+            show_default=False,
+            err=True,
+        )
+    except typer.Abort:
+        raise KeyboardInterrupt from None
+
+
 ROBOT_OPTION = typer.Option(None, "--robot", help="Rig to use: sim or hsabot (default: config).")
 SEED_OPTION = typer.Option(None, "--seed", help="Simulator seed (robot-to-robot variation).")
 REALTIME_OPTION = typer.Option(

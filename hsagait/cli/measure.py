@@ -28,15 +28,7 @@ def _recover(rig: Rig):  # type: ignore[no-untyped-def]
         common.err_console.print(
             f"measure paused: robot at ({pose.x:+.3f}, {pose.y:+.3f}) m is near the cage wall."
         )
-        try:
-            typer.prompt(
-                "Move the robot back to the cage centre (tags visible), then press Enter",
-                default="",
-                show_default=False,
-                err=True,
-            )
-        except typer.Abort:
-            raise KeyboardInterrupt from None
+        common.ask_to_move_back()
 
     return ask
 

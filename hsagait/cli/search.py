@@ -120,15 +120,7 @@ class _Progress:
             f"{pause.distance:.3f} m from the wall (margin {pause.margin:g} m)"
         )
         common.err_console.print(f"search paused: {pause.reason}{where}.")
-        try:
-            typer.prompt(
-                "Move the robot back to the cage centre (tags visible), then press Enter",
-                default="",
-                show_default=False,
-                err=True,
-            )
-        except typer.Abort:
-            raise KeyboardInterrupt from None
+        common.ask_to_move_back()
         self.progress.start()
 
 
