@@ -95,7 +95,10 @@ def test_sigterm_unwinds_like_ctrl_c(repo, tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(2.5)  # import + start; the realtime run takes 11 s
+    assert proc.stderr is not None
+    started = proc.stderr.readline()  # printed once the rig is up and the gait starts
+    assert started.startswith("playing handcrafted: 10 cycles"), started
+    time.sleep(0.5)  # the realtime run takes 11 s
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=20)
     assert proc.returncode == 143, err

@@ -64,6 +64,13 @@ def play(
         delay, "--step-delay" if step_delay is not None else f"{gait_file}: step_delay"
     )
     with common.open_rig(ctx, config) as rig:
+        motion = cycles * len(gait.steps) * delay
+        common.err_console.print(
+            f"playing {gait.name}: {cycles} cycles, {motion:g} s of motion on {rig.kind} "
+            "(Ctrl-C stops at neutral)",
+            markup=False,
+            soft_wrap=True,
+        )
         try:
             m = evaluate(rig, gait, cycles, delay, settle_time=config.search.settle_time)
         finally:
