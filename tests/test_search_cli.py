@@ -12,11 +12,10 @@ import pytest
 from hsagait.cli import common
 from hsagait.cli.app import app
 from hsagait.config import load_config
-from hsagait.gait import gait_files, load_gait, neutral_pairs
+from hsagait.gait import gait_files, load_gait
 from hsagait.reward import preset
-from hsagait.searchlog import LogHeader, LogWriter, robot_identity
 from tests.cli import one_line_error, run, runner
-from tests.search_fakes import Interrupting
+from tests.search_fakes import Interrupting, header_only_log
 
 FAST = ["--cycles", "1", "--measure-cycles", "1", "--measure-repeats", "1"]
 
@@ -193,21 +192,6 @@ def test_refine_refuses_a_raw_steps_gait(work: Path, repo: Path) -> None:
     one_line_error(result, r"has 11 raw steps, not primitive pairs; refine works on searched")
 
 
-def _log(path: Path, **header) -> Path:  # type: ignore[no-untyped-def]
-    config = load_config(search_cwd=False)
-    ident = robot_identity(config)
-    fields = dict(
-        reward=preset("forward"), robot=ident["robot"], seed=ident["seed"],
-        config_fingerprint=ident["config_fingerprint"], cycles=1, step_delay=0.1,
-        settle_time=0.0, start=neutral_pairs(config), rounds=1, legs=config.legs,
-        primitives=config.primitive_names, out="gaits/forward.yaml",
-    )  # fmt: skip
-    fields.update(header)
-    with LogWriter.create(path, LogHeader(**fields)):  # type: ignore[arg-type]
-        pass
-    return path
-
-
 @pytest.mark.parametrize(
     ("make", "args", "pattern"),
     [
@@ -215,15 +199,17 @@ def _log(path: Path, **header) -> Path:  # type: ignore[no-untyped-def]
         (lambda p: p.write_text('{"hello": 1}\n'), [], r"not an hsagait search log"),
         (lambda p: p.write_text(""), [], r"empty search log"),
         (
-            lambda p: p.write_text(_log(p.with_suffix(".x")).read_text() + "{oops\n{}\n"),
+            lambda p: p.write_text(
+                header_only_log(p.with_suffix(".x")).read_text() + "{oops\n{}\n"
+            ),
             [],
             r"line 2 is not valid JSON: the log is corrupt",
         ),
-        (lambda p: _log(p), ["--reward", "backward"], r"log is for reward 'forward'"),
-        (lambda p: _log(p), ["--seed", "5"], r"seed 0, this is seed 5; resume with --seed 0"),
-        (lambda p: _log(p), ["--robot", "hsabot"], r"written on robot 'sim', this is 'hsabot'"),
+        (header_only_log, ["--reward", "backward"], r"log is for reward 'forward'"),
+        (header_only_log, ["--seed", "5"], r"seed 0, this is seed 5; resume with --seed 0"),
+        (header_only_log, ["--robot", "hsabot"], r"written on robot 'sim', this is 'hsabot'"),
         (
-            lambda p: _log(p, config_fingerprint="0123456789abcdef"),
+            lambda p: header_only_log(p, config_fingerprint="0123456789abcdef"),
             [],
             r"another robot config \(fingerprint 0123456789abcdef",
         ),
@@ -240,7 +226,7 @@ def test_resume_refuses_a_missing_log(work: Path) -> None:
 
 
 def test_resume_with_another_config_is_refused(work: Path) -> None:
-    log = _log(work / "s.jsonl")
+    log = header_only_log(work / "s.jsonl")
     (work / "other.yaml").write_text("travel_limit: 0.7\n")
     result = run("--config", "other.yaml", "search", "--resume", str(log))
     one_line_error(result, r"another robot config")

@@ -19,8 +19,9 @@ from hsagait.config import RobotConfig, load_config
 from hsagait.gait import neutral_pairs
 from hsagait.reward import preset
 from hsagait.search import SearchEvent
-from hsagait.searchlog import LogHeader, LogWriter, read_log, robot_identity
+from hsagait.searchlog import LogWriter, read_log
 from hsagait.searchrun import SearchPlan
+from tests.search_fakes import header_only_log
 from tests.test_search_cli import FAST, one_line_error, run
 
 
@@ -42,23 +43,6 @@ def work(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, opened: list[RobotConf
 
     monkeypatch.setattr(common, "open_rig", open_rig)
     return tmp_path
-
-
-def _log(path: Path, **header) -> Path:  # type: ignore[no-untyped-def]
-    """A header-only log on the default config (forward, 1 cycle, 0.1 s/step, seed 0)."""
-    config = load_config(search_cwd=False)
-    ident = robot_identity(config)
-    fields = dict(
-        reward=preset("forward"), robot=ident["robot"], seed=ident["seed"],
-        config_fingerprint=ident["config_fingerprint"], cycles=1, step_delay=0.1,
-        settle_time=0.0, start=neutral_pairs(config), rounds=1, legs=config.legs,
-        primitives=config.primitive_names, out="gaits/forward.yaml",
-        extra={"measure_cycles": 5, "measure_repeats": 3},
-    )  # fmt: skip
-    fields.update(header)
-    with LogWriter.create(path, LogHeader(**fields)):  # type: ignore[arg-type]
-        pass
-    return path
 
 
 def _interrupted(result) -> None:  # type: ignore[no-untyped-def]
@@ -120,7 +104,7 @@ def test_refine_refuses_another_reward_in_place(work: Path) -> None:
 def test_resume_refuses_options_that_change_the_logged_search(
     work: Path, opened: list[RobotConfig], args: list[str], pattern: str
 ) -> None:
-    log = _log(work / "s.jsonl")
+    log = header_only_log(work / "s.jsonl")
     result = run("search", "--resume", str(log), *args)
     one_line_error(result, pattern)
     if "keeps" not in pattern and not args[0].endswith("dir") and args[0] != "--log":
@@ -129,7 +113,7 @@ def test_resume_refuses_options_that_change_the_logged_search(
 
 
 def test_resume_accepts_options_equal_to_the_log(work: Path) -> None:
-    log = _log(work / "s.jsonl")
+    log = header_only_log(work / "s.jsonl")
     same = ["--cycles", "1", "--step-delay", "0.1", "--settle", "0", "--rounds", "1"]
     same += ["--measure-cycles", "5", "--reward", "forward", "--log", "s.jsonl"]
     _interrupted(run("search", "--resume", str(log), *same))
@@ -168,7 +152,7 @@ def test_refine_checks_settle_and_step_delay(work: Path) -> None:
 
 
 def test_reward_all_with_resume_is_refused_plainly(work: Path) -> None:
-    log = _log(work / "s.jsonl")
+    log = header_only_log(work / "s.jsonl")
     result = run("search", "--reward", "all", "--resume", str(log))
     one_line_error(result, r"--reward all cannot be combined with --resume \(a log holds one")
     assert "unknown preset" not in result.stderr
@@ -197,14 +181,14 @@ def test_new_logs_store_absolute_paths_and_the_starting_folder(work: Path) -> No
 
 def test_resume_from_another_folder_finds_the_logged_output(work: Path) -> None:
     # A relative logged path is taken from the folder the search was started in.
-    _log(work / "s.jsonl", extra={"started_in": str(work)})
+    header_only_log(work / "s.jsonl", extra={"started_in": str(work)})
     (work / "sub").mkdir()
     os.chdir(work / "sub")
     _interrupted(run("search", "--resume", "../s.jsonl"))
 
 
 def test_a_missing_logged_output_folder_is_worded_without_out(work: Path) -> None:
-    log = _log(work / "s.jsonl", out=str(work / "gone" / "forward.yaml"))
+    log = header_only_log(work / "s.jsonl", out=str(work / "gone" / "forward.yaml"))
     result = run("search", "--resume", str(log))
     one_line_error(result, r"output file .*gone/forward.yaml \(named in the log\): folder")
     assert "--out " + str(work) not in result.stderr and "give --out FILE" in result.stderr
@@ -213,7 +197,7 @@ def test_a_missing_logged_output_folder_is_worded_without_out(work: Path) -> Non
 def test_resume_on_the_simulator_takes_the_seed_from_the_log(
     work: Path, opened: list[RobotConfig]
 ) -> None:
-    log = _log(work / "s.jsonl", seed=2)
+    log = header_only_log(work / "s.jsonl", seed=2)
     _interrupted(run("search", "--resume", str(log)))
     assert [c.sim.seed for c in opened] == [2]
     one_line_error(run("search", "--resume", str(log), "--seed", "3"), r"resume with --seed 2")
