@@ -170,8 +170,6 @@ def parse_gait(data: Any, config: RobotConfig, source: str) -> Gait:
     name = data.get("name", Path(source).stem)
     if not isinstance(name, str) or not name:
         raise _fail(source, "name", f"expected text, got {name!r}")
-    if "legs" not in data and "steps" not in data:
-        raise GaitError(f"{source}: a gait needs 'legs' (primitive pairs) or 'steps' (raw rows)")
 
     legs: dict[str, Pair] | None = None
     if data.get("legs") is not None:
@@ -223,9 +221,10 @@ def parse_gait(data: Any, config: RobotConfig, source: str) -> Gait:
                     f"disagrees with 'legs' (first at step {diff[0]}, servo {diff[1]}); "
                     "remove one of the two forms or make them match",
                 )
-    else:
-        assert legs is not None
+    elif legs is not None:
         steps = steps_from_pairs(config, legs)
+    else:
+        raise GaitError(f"{source}: a gait needs 'legs' (primitive pairs) or 'steps' (raw rows)")
 
     step_delay = None
     if data.get("step_delay") is not None:

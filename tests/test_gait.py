@@ -104,6 +104,8 @@ ROW = [0.5] * 16
         ),
         ({**BASE, "stepz": [ROW]}, r"'stepz': unknown field \(did you mean 'steps'\?\)"),
         ({**BASE}, r"a gait needs 'legs'"),
+        ({**BASE, "legs": None}, r"a gait needs 'legs'"),
+        ({**BASE, "legs": None, "steps": None}, r"a gait needs 'legs'"),
         ("", r"g.yaml: the file is empty"),
         ({"name": "g", "steps": [ROW]}, r"'format': version None is not supported"),
     ],
