@@ -148,36 +148,37 @@ def tree_search(
     per_round = evaluations_per_round(primitives, legs)
     total = per_round if total is None else total
     index = 0
-    for leg in legs:
-        for pair in ((a, b) for a in primitives for b in primitives):
-            current[leg] = pair
-            evaluated = dict(current)
-            result = evaluate(evaluated)
-            reward = float(result.reward)
-            if start_reward is None and evaluated == start_pairs:
-                start_reward = reward
-            improved = reward > best_reward
-            if improved:
-                best_reward = reward
-                best = dict(current)
-            if observer is not None:
-                observer(
-                    SearchEvent(
-                        round=round_index,
-                        index=index,
-                        number=first_number + index,
-                        total=total,
-                        leg=leg,
-                        candidate=pair,
-                        pairs=evaluated,
-                        result=result,
-                        best_reward=best_reward,
-                        best_pairs=dict(best),
-                        improved=improved,
-                    )
+    leg_now: str | None = None
+    for leg, pair in candidate_order(primitives, legs):
+        if leg != leg_now:  # each leg starts from the best gait so far
+            current, leg_now = dict(best), leg
+        current[leg] = pair
+        evaluated = dict(current)
+        result = evaluate(evaluated)
+        reward = float(result.reward)
+        if start_reward is None and evaluated == start_pairs:
+            start_reward = reward
+        improved = reward > best_reward
+        if improved:
+            best_reward = reward
+            best = dict(current)
+        if observer is not None:
+            observer(
+                SearchEvent(
+                    round=round_index,
+                    index=index,
+                    number=first_number + index,
+                    total=total,
+                    leg=leg,
+                    candidate=pair,
+                    pairs=evaluated,
+                    result=result,
+                    best_reward=best_reward,
+                    best_pairs=dict(best),
+                    improved=improved,
                 )
-            index += 1
-        current = dict(best)
+            )
+        index += 1
     return RoundResult(
         start=start_pairs,
         pairs=dict(best),
