@@ -24,7 +24,7 @@ from hsagait.evaluate import Measurement, evaluate, measure_pose
 from hsagait.gait import Gait, Pair, Velocity, gait_from_pairs, save_with_backup
 from hsagait.reward import Reward
 from hsagait.rig import NEUTRAL, Pose, Rig
-from hsagait.search import RoundEvent, SearchEvent, SearchResult, search
+from hsagait.search import RoundEvent, SearchEvent, SearchResult, evaluations_per_round, search
 from hsagait.searchlog import (
     LoggedEvaluation,
     LogHeader,
@@ -336,7 +336,7 @@ class SearchPlan:
 
     @property
     def total(self) -> int:
-        return self.rounds * len(self.legs) * len(self.primitives) ** 2
+        return self.rounds * evaluations_per_round(self.primitives, self.legs)
 
 
 @dataclass
