@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from hsagait.errors import ConfigError, choices, did_you_mean
-from hsagait.yamlio import read_yaml
+from hsagait.yamlio import atomic_write_text, dump_yaml, read_yaml
 
 CONFIG_FORMAT = 1
 N_SERVOS = 16
@@ -306,14 +306,36 @@ def load_config(path: Path | None = None, *, search_cwd: bool = True) -> RobotCo
     user = find_user_config(path) if (path is not None or search_cwd) else None
     source = str(default_path)
     if user is not None:
-        override = read_yaml(user, ConfigError)
-        if override is None:
-            override = {}
-        if not isinstance(override, dict):
-            raise ConfigError(f"{user}: expected a mapping of config fields, got {_show(override)}")
-        data = merge(data, override)
+        data = merge(data, read_config_file(user))
         source = str(user)
     return parse_config(data, source)
+
+
+def read_config_file(path: Path, *, missing_ok: bool = False) -> dict[str, Any]:
+    """A user config file as a mapping: {} if it is empty (or missing, with ``missing_ok``)."""
+    path = Path(path)
+    if missing_ok and not path.exists():
+        return {}
+    data = read_yaml(path, ConfigError)
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping of config fields, got {_show(data)}")
+    return data
+
+
+def config_section(path: Path, data: dict[str, Any], section: str) -> dict[Any, Any]:
+    """A copy of section ``section`` of user config ``data`` (read from ``path``); {} if unset."""
+    part = data.get(section) or {}
+    if not isinstance(part, dict):
+        raise ConfigError(f"{path}: field '{section}' is not a mapping; fix it by hand first")
+    return dict(part)
+
+
+def write_config_file(path: Path, data: dict[str, Any]) -> None:
+    """Write user config ``data`` to ``path`` atomically, refusing what the loader would reject."""
+    parse_config(merge(read_yaml(default_config_path(), ConfigError), data), str(path))
+    atomic_write_text(path, dump_yaml(data))
 
 
 def parse_config(data: Any, source: str) -> RobotConfig:

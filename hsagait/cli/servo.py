@@ -21,13 +21,12 @@ from hsagait.config import (
     USER_CONFIG_NAME,
     RobotConfig,
     ServoCalibration,
-    default_config_path,
-    merge,
-    parse_config,
+    config_section,
+    read_config_file,
+    write_config_file,
 )
-from hsagait.errors import ConfigError, HardwareError
+from hsagait.errors import HardwareError
 from hsagait.rig import NEUTRAL
-from hsagait.yamlio import atomic_write_text, dump_yaml, read_yaml
 
 servo_app = typer.Typer(
     help="Move, park, jog and inspect the servos (Teensy + PCA9685 over USB serial).",
@@ -294,22 +293,13 @@ def read_key() -> str:
 
 def save_calibration(path: Path, index: int, pulse_us: list[int], direction: int) -> None:
     """Merge one servo's calibration into the user config at ``path`` (atomically, validated)."""
-    existing: Any = read_yaml(path, ConfigError) if path.exists() else {}
-    if existing is None:
-        existing = {}
-    if not isinstance(existing, dict):
-        raise ConfigError(f"{path}: expected a mapping of config fields, cannot add servos.{index}")
-    servos = existing.get("servos") or {}
-    if not isinstance(servos, dict):
-        raise ConfigError(f"{path}: field 'servos' is not a mapping; fix it by hand first")
+    existing = read_config_file(path, missing_ok=True)
+    servos = config_section(path, existing, "servos")
     entry = dict(servos.get(index) or {})
     entry["pulse_us"] = [int(v) for v in pulse_us]
     entry["direction"] = int(direction)
-    servos = {**servos, index: entry}
-    updated = {**existing, "servos": servos}
-    # Refuse to write anything the config loader would reject.
-    parse_config(merge(read_yaml(default_config_path(), ConfigError), updated), str(path))
-    atomic_write_text(path, dump_yaml(updated))
+    servos[index] = entry
+    write_config_file(path, {**existing, "servos": servos})
 
 
 def register(app: typer.Typer) -> None:

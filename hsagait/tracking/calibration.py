@@ -16,12 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from hsagait.config import RobotConfig, default_config_path, merge, parse_config
-from hsagait.errors import ConfigError, TrackingError
+from hsagait.config import RobotConfig, config_section, read_config_file, write_config_file
+from hsagait.errors import TrackingError
 from hsagait.tracking.frames import FrameLike
 from hsagait.tracking.geometry import TableFrame
 from hsagait.tracking.tracker import Tracker
-from hsagait.yamlio import atomic_write_text, dump_yaml, read_yaml
 
 MIN_CORNERS = 8  # board corners a view needs to count
 DICTIONARIES = ("DICT_4X4_50", "DICT_5X5_100", "DICT_6X6_250", "DICT_APRILTAG_36h11")
@@ -153,14 +152,8 @@ def calibrate(images: Iterable[np.ndarray], spec: BoardSpec, *, min_views: int =
 def write_calibration(path: Path, result: Calibration) -> dict[str, Any]:
     """Merge the intrinsics into the robot config at ``path`` (created if missing), atomically."""
     path = Path(path)
-    data: Any = read_yaml(path, ConfigError) if path.exists() else None
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: expected a mapping of config fields, cannot add camera:")
-    camera = data.get("camera") or {}
-    if not isinstance(camera, dict):
-        raise ConfigError(f"{path}: field 'camera' is not a mapping, cannot merge the intrinsics")
+    data = read_config_file(path, missing_ok=True)
+    camera = config_section(path, data, "camera")
     camera.update(
         {
             "width": int(result.size[0]),
@@ -173,9 +166,7 @@ def write_calibration(path: Path, result: Calibration) -> dict[str, Any]:
         }
     )
     data["camera"] = camera
-    # Refuse to write a file the config loader would reject.
-    parse_config(merge(read_yaml(default_config_path(), ConfigError), data), str(path))
-    atomic_write_text(path, dump_yaml(data))
+    write_config_file(path, data)
     return data
 
 
