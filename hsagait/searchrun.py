@@ -524,17 +524,17 @@ def run_search(
         velocity = measure_velocity(live, result.pairs, plan.measure_cycles, plan.measure_repeats)
         rig.robot.apply(NEUTRAL)
         writer.write({"type": "measure", "velocity": velocity.to_dict(), "time": _now_iso()})
-        config = rig.config
+        ident = robot_identity(rig.config)
         gait = gait_from_pairs(
-            config,
+            rig.config,
             result.pairs,
             name=name or plan.out.stem,
             step_delay=plan.step_delay,
             reward=plan.reward.to_dict(),
             velocity=velocity,
             provenance={
-                "robot": config.robot,
-                "seed": config.sim.seed if config.robot == "sim" else None,
+                "robot": ident["robot"],
+                "seed": ident["seed"],
                 "date": _now_iso(),
                 "command": plan.command,
                 "source_gait": plan.source_gait,
