@@ -3,38 +3,21 @@
 from __future__ import annotations
 
 import os
-import re
 import stat
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from hsagait.cli import common
-from hsagait.cli.app import app
 from hsagait.config import RobotConfig, load_config
 from hsagait.gait import load_gait
 from hsagait.rig import NEUTRAL, Pose
 from hsagait.trace.log import read_log_csv
+from tests.cli import one_line_error, run
 from tests.conftest import REPO
 from tests.trace.fakerig import CLEAN, fake_rig, write_library
 
-runner = CliRunner()
 PNG = b"\x89PNG\r\n\x1a\n"
-
-
-def run(*args: str):
-    return runner.invoke(app, list(args))
-
-
-def one_line_error(result, pattern: str) -> None:
-    assert result.exit_code == 1, result.output
-    assert result.exception is None or isinstance(result.exception, SystemExit)
-    lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error: ")
-    assert re.search(pattern, lines[0]), lines[0]
-    assert "Traceback" not in result.output
 
 
 class _Rigs(list):

@@ -8,15 +8,12 @@ import cv2
 import numpy as np
 import pytest
 import yaml
-from typer.testing import CliRunner
 
-from hsagait.cli.app import app
 from hsagait.rig import Pose
 from hsagait.sim.camera import SimCamera
 from hsagait.tracking.calibration import BoardSpec
+from tests.cli import run
 from tests.tracking.synth import board_views
-
-runner = CliRunner()
 
 
 @pytest.fixture(autouse=True)
@@ -25,12 +22,8 @@ def in_tmp(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return tmp_path
 
 
-def invoke(*args: str):  # type: ignore[no-untyped-def]
-    return runner.invoke(app, list(args))
-
-
 def test_track_sim_writes_csv_and_annotated_video(tmp_path: Path) -> None:
-    result = invoke(
+    result = run(
         "track", "--source", "sim", "--frames", "5", "--csv", "poses.csv", "--annotate", "out.mp4"
     )
     assert result.exit_code == 0, result.output
@@ -53,7 +46,7 @@ def test_track_image_folder_until_it_ends(tmp_path: Path, config) -> None:  # ty
     for i in range(3):
         pose = Pose(0.40 + 0.01 * i, 0.05, 0.2 * i, 0)
         cv2.imwrite(str(folder / f"{i:03d}.png"), camera.render(pose, i))
-    result = invoke("track", "--source", str(folder), "--csv", "p.csv")
+    result = run("track", "--source", str(folder), "--csv", "p.csv")
     assert result.exit_code == 0, result.output
     assert "3 frames, 3 poses" in result.output and "all 3 images read" in result.output
     rows = [
@@ -63,19 +56,19 @@ def test_track_image_folder_until_it_ends(tmp_path: Path, config) -> None:  # ty
 
 
 def test_track_bad_sources_fail_cleanly(tmp_path: Path) -> None:
-    result = invoke("track", "--source", "nothing-here.mp4")
+    result = run("track", "--source", "nothing-here.mp4")
     assert result.exit_code == 1
     assert "error: source 'nothing-here.mp4': no such file or folder" in result.output
     assert "Traceback" not in result.output
-    result = invoke("track", "--source", "7")
+    result = run("track", "--source", "7")
     assert result.exit_code == 1
     assert "error: no camera at index 7; cameras found:" in result.output
-    result = invoke("track", "--source", "sim", "--frames", "0")
+    result = run("track", "--source", "sim", "--frames", "0")
     assert result.exit_code == 1 and "--frames" in result.output
 
 
 def test_calibrate_board_writes_a_png(tmp_path: Path) -> None:
-    result = invoke("calibrate", "board", "--output", "board.png", "--dpi", "150")
+    result = run("calibrate", "board", "--output", "board.png", "--dpi", "150")
     assert result.exit_code == 0, result.output
     image = cv2.imread(str(tmp_path / "board.png"), cv2.IMREAD_GRAYSCALE)
     assert image is not None and image.shape == (1152, 1565)
@@ -92,7 +85,7 @@ def test_calibrate_camera_from_a_folder_writes_the_config(tmp_path: Path) -> Non
         cv2.imwrite(str(folder / f"v{i}.png"), view)
     config = tmp_path / "lab.yaml"
     config.write_text("step_delay: 0.2\n")
-    result = invoke("--config", str(config), "calibrate", "camera", "--source", str(folder))
+    result = run("--config", str(config), "calibrate", "camera", "--source", str(folder))
     assert result.exit_code == 0, result.output
     assert (
         "reprojection px" in result.output
@@ -101,13 +94,13 @@ def test_calibrate_camera_from_a_folder_writes_the_config(tmp_path: Path) -> Non
     data = yaml.safe_load(config.read_text())
     assert data["step_delay"] == 0.2
     assert data["camera"]["fx"] == pytest.approx(990.0, rel=0.01)
-    too_few = invoke("calibrate", "camera", "--source", str(folder), "--min-views", "12")
+    too_few = run("calibrate", "camera", "--source", str(folder), "--min-views", "12")
     assert too_few.exit_code == 1 and "error: too few board views: 7 of 7" in too_few.output
     assert not (tmp_path / "hsagait.yaml").exists()
 
 
 def test_calibrate_tags_on_the_sim(tmp_path: Path) -> None:
-    result = invoke("calibrate", "tags", "--source", "sim", "--frames", "4")
+    result = run("calibrate", "tags", "--source", "sim", "--frames", "4")
     assert result.exit_code == 0, result.output
     assert "both tags seen" in result.output and "table frame: origin tag id 0" in result.output
     assert "robot at x +449" in result.output
@@ -120,7 +113,7 @@ def test_calibrate_tags_with_a_wrong_id(tmp_path: Path, config) -> None:  # type
     for i in range(2):
         cv2.imwrite(str(folder / f"{i}.png"), camera.render(Pose(0.5, 0.0, 0.0, 0), i))
     (tmp_path / "hsagait.yaml").write_text("tags:\n  robot_id: 5\n")
-    wrong = invoke("calibrate", "tags", "--source", str(folder))
+    wrong = run("calibrate", "tags", "--source", str(folder))
     assert wrong.exit_code == 1
     assert "robot tag (id 5, tag36h11) never seen in 2 frames; tags seen: 1" in wrong.output
 
@@ -159,14 +152,14 @@ def test_calibrate_camera_from_a_live_camera(
             pass
 
     monkeypatch.setattr(cv2, "VideoCapture", Camera)
-    result = invoke("calibrate", "camera", "--source", "0", "--views", "6", "--interval", "0.15")
+    result = run("calibrate", "camera", "--source", "0", "--views", "6", "--interval", "0.15")
     assert result.exit_code == 0, result.output
     data = yaml.safe_load((tmp_path / "hsagait.yaml").read_text())
     assert data["camera"]["fx"] == pytest.approx(1005.0, rel=0.01)
 
 
 def test_track_table_ends_its_line_before_the_summary() -> None:
-    result = invoke("track", "--source", "sim", "--frames", "2")
+    result = run("track", "--source", "sim", "--frames", "2")
     assert result.exit_code == 0, result.output
     lines = result.output.splitlines()
     summary = next(i for i, ln in enumerate(lines) if "frames/s" in ln and "tracking:" not in ln)
@@ -175,12 +168,12 @@ def test_track_table_ends_its_line_before_the_summary() -> None:
 
 
 def test_missing_camera_hint_fits_the_caller(tmp_path: Path) -> None:
-    result = invoke("track", "--source", "/dev/video98")
+    result = run("track", "--source", "/dev/video98")
     assert result.exit_code == 1
     assert "error: no camera at /dev/video98; cameras found:" in result.output
     assert "camera.device" not in result.output and "--source" not in result.output
     (tmp_path / "hsagait.yaml").write_text("camera: {device: /dev/video98}\n")
-    result = invoke("track")
+    result = run("track")
     assert result.exit_code == 1
     assert result.output.strip().endswith("; set camera.device in hsagait.yaml or pass --source")
 
@@ -207,11 +200,11 @@ def test_broken_video_gives_only_our_error(tmp_path: Path) -> None:
 
 
 def test_calibrate_board_format_follows_the_extension(tmp_path: Path) -> None:
-    result = invoke("calibrate", "board", "--out", "b.jpgx")
+    result = run("calibrate", "board", "--out", "b.jpgx")
     assert result.exit_code == 1
     assert "error: --out: b.jpgx has extension '.jpgx'; allowed: .png, .tif" in result.output
     assert not list(tmp_path.iterdir())
-    result = invoke("calibrate", "board", "--out", "b.tif", "--dpi", "100")
+    result = run("calibrate", "board", "--out", "b.tif", "--dpi", "100")
     assert result.exit_code == 0, result.output
     assert (tmp_path / "b.tif").read_bytes()[:2] in (b"II", b"MM")  # TIFF, not PNG
     image = cv2.imread(str(tmp_path / "b.tif"), cv2.IMREAD_GRAYSCALE)
@@ -229,7 +222,7 @@ def test_calibrate_board_format_follows_the_extension(tmp_path: Path) -> None:
 def test_calibrate_camera_checks_options_before_opening_the_camera(
     args: tuple[str, ...], message: str
 ) -> None:
-    result = invoke("calibrate", "camera", "--source", "/dev/video98", *args)
+    result = run("calibrate", "camera", "--source", "/dev/video98", *args)
     assert result.exit_code == 1
     assert result.output.strip() == f"error: {message}" + (
         "; collect at least that many" if "views" in message else ""
@@ -237,6 +230,6 @@ def test_calibrate_camera_checks_options_before_opening_the_camera(
 
 
 def test_track_sim_accepts_the_largest_seed() -> None:
-    result = invoke("track", "--source", "sim", "--seed", "1000000", "--frames", "1")
+    result = run("track", "--source", "sim", "--seed", "1000000", "--frames", "1")
     assert result.exit_code == 0, result.output
     assert "1 frames, 1 poses" in result.output
