@@ -10,8 +10,10 @@ from pathlib import Path
 import pytest
 
 from hsagait.cli import common
+from hsagait.cli import search as search_cli
 from hsagait.cli.app import app
 from hsagait.config import load_config
+from hsagait.errors import SearchError
 from hsagait.gait import gait_files, load_gait
 from hsagait.reward import preset
 from tests.cli import one_line_error, run, runner
@@ -219,6 +221,34 @@ def test_resume_refusals(work: Path, make, args: list[str], pattern: str) -> Non
     log = work / "s.jsonl"
     make(log)
     one_line_error(run("search", "--resume", str(log), *args), pattern)
+
+
+@pytest.mark.parametrize(
+    ("error", "line"),
+    [
+        (SearchError("servo bus lost"), "error: servo bus lost"),
+        (
+            RuntimeError("boom"),
+            "error: unexpected RuntimeError: boom (run with --verbose for details)",
+        ),
+    ],
+)
+def test_a_failed_search_names_the_error_and_how_to_resume(
+    work: Path, monkeypatch: pytest.MonkeyPatch, error: Exception, line: str
+) -> None:
+    def fail(rig, plan, **kw):  # type: ignore[no-untyped-def]
+        header_only_log(plan.log)
+        raise error
+
+    monkeypatch.setattr(search_cli, "run_search", fail)
+    result = run("search", "--reward", "forward", "--seed", "2", *FAST, "--log", "s.jsonl")
+    assert result.exit_code == 1, result.output
+    assert "Traceback" not in result.output
+    assert result.stderr.splitlines()[-2:] == [
+        line,
+        "robot sent to neutral; log kept: s.jsonl; "
+        "resume with: hsagait search --resume s.jsonl --seed 2",
+    ]
 
 
 def test_resume_refuses_a_missing_log(work: Path) -> None:

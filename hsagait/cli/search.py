@@ -286,24 +286,14 @@ def _execute(
             f"resume with: {invocation.resume_command(plan.log)}", soft_wrap=True
         )
         raise typer.Exit(EXIT_INTERRUPTED) from None
-    except HsagaitError as exc:
-        common.err_console.print(f"error: {exc}", markup=False, soft_wrap=True)
-        if plan.log.exists():
-            common.err_console.print(
-                f"robot sent to neutral; log kept: {plan.log}; "
-                f"resume with: {invocation.resume_command(plan.log)}",
-                markup=False,
-                soft_wrap=True,
-            )
-        raise typer.Exit(1) from None
     except Exception as exc:
-        if common.state(ctx).verbose:
+        if isinstance(exc, HsagaitError):
+            message = str(exc)
+        elif common.state(ctx).verbose:
             raise
-        common.err_console.print(
-            f"error: unexpected {type(exc).__name__}: {exc} (run with --verbose for details)",
-            markup=False,
-            soft_wrap=True,
-        )
+        else:
+            message = f"unexpected {type(exc).__name__}: {exc} (run with --verbose for details)"
+        common.err_console.print(f"error: {message}", markup=False, soft_wrap=True)
         if plan.log.exists():
             common.err_console.print(
                 f"robot sent to neutral; log kept: {plan.log}; "
