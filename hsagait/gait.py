@@ -25,7 +25,7 @@ from typing import Any
 
 from hsagait.config import N_SERVOS, STEP_DELAY_RANGE, RobotConfig
 from hsagait.errors import ConfigError, GaitError, choices, did_you_mean
-from hsagait.yamlio import atomic_write_text, dump_yaml, keep_previous, read_yaml
+from hsagait.yamlio import atomic_write_text, check_folder, dump_yaml, keep_previous, read_yaml
 
 GAIT_FORMAT = 1
 NEUTRAL_NAME = "neutral"
@@ -298,8 +298,7 @@ def gait_to_dict(gait: Gait) -> dict[str, Any]:
 def save_gait(gait: Gait, path: Path) -> None:
     """Write a gait file atomically."""
     path = Path(path)
-    if not path.parent.is_dir():
-        raise GaitError(f"{path}: folder {path.parent} does not exist")
+    check_folder(path, str(path), GaitError)
     try:
         atomic_write_text(path, dump_yaml(gait_to_dict(gait)))
     except OSError as exc:

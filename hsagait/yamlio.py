@@ -34,6 +34,13 @@ def read_yaml(path: Path, error: type[HsagaitError]) -> Any:
         raise error(f"{path}:{where}: YAML syntax error: {problem}") from None
 
 
+def check_folder(path: Path, label: str, error: type[HsagaitError]) -> None:
+    """Raise ``error`` ("<label>: folder F does not exist") unless ``path``'s folder exists."""
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise error(f"{label}: folder {folder} does not exist")
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically: temp file in the same folder, fsync, rename.
 

@@ -15,6 +15,7 @@ from hsagait.cli import common
 from hsagait.cli.track import SOURCE_HELP, open_source
 from hsagait.config import USER_CONFIG_NAME
 from hsagait.errors import TrackingError
+from hsagait.yamlio import check_folder
 
 calibrate_app = typer.Typer(
     help="Calibrate the camera from a ChArUco board, print a board, check the tags.",
@@ -66,8 +67,7 @@ def board(
         raise TrackingError(
             f"--out: {output} has extension '{output.suffix}'; allowed: {', '.join(BOARD_SUFFIXES)}"
         )
-    if output.parent != Path("") and not output.parent.is_dir():
-        raise TrackingError(f"--out: folder {output.parent} does not exist")
+    check_folder(output, "--out", TrackingError)
     spec = _spec(columns, rows, square, marker, dictionary)
     image = board_image(spec, dpi=dpi)
     ok, data = cv2.imencode(suffix, image)

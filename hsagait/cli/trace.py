@@ -26,6 +26,7 @@ from hsagait.trace.paths import (
 )
 from hsagait.trace.plots import check_plot_path, plot_trace
 from hsagait.trace.scheduler import trace_closed_loop
+from hsagait.yamlio import check_folder
 
 trace_app = typer.Typer(
     help="Trace a letter or a polyline with the six-gait library (closed loop by default).",
@@ -128,8 +129,7 @@ def _run(
     stem = f"trace-{label}{'-open' if open_loop else ''}"
     log_path = log if log is not None else Path(f"{stem}.csv")
     plot_path = plot if plot is not None else Path(f"{stem}.png")
-    if str(log_path.parent) and not log_path.parent.is_dir():
-        raise TraceError(f"--log: folder {log_path.parent} does not exist")
+    check_folder(log_path, "--log", TraceError)
     check_plot_path(plot_path)
     if placement != "robot":
         path = place(shape, placement, config.workspace)

@@ -18,7 +18,7 @@ from rich.table import Table
 from hsagait.cli import common
 from hsagait.config import RobotConfig
 from hsagait.errors import TrackingError
-from hsagait.yamlio import atomic_write_text
+from hsagait.yamlio import atomic_write_text, check_folder
 
 SOURCE_HELP = (
     "camera (camera.device), a camera index or /dev/videoN, a video FILE, an image DIR, or sim."
@@ -143,8 +143,8 @@ def track(
 
     if frames is not None and frames < 1:
         raise TrackingError(f"--frames: value {frames} must be a whole number >= 1")
-    if csv is not None and csv.parent != Path("") and not csv.parent.is_dir():
-        raise TrackingError(f"--csv: folder {csv.parent} does not exist")
+    if csv is not None:
+        check_folder(csv, "--csv", TrackingError)
     config = common.resolve_config(ctx, seed=seed)
     tracker = Tracker(config)
     rows: deque[tuple[float, Any, str]] = deque(maxlen=12)

@@ -179,8 +179,7 @@ class PoseLog:
         """Write the log as CSV, atomically; an existing file is first kept in ``.history/``.
         Returns where the previous file was kept (None if there was none)."""
         path = Path(path)
-        if str(path.parent) and not path.parent.is_dir():
-            raise TraceError(f"{path}: folder {path.parent} does not exist")
+        yamlio.check_folder(path, str(path), TraceError)
         backup = keep_previous(path)
         try:
             atomic_write_text(path, self.to_csv())

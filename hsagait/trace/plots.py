@@ -11,7 +11,7 @@ from hsagait.config import WorkspaceConfig
 from hsagait.errors import TraceError
 from hsagait.gait import Velocity
 from hsagait.trace.log import CORRECTION, PoseLog, keep_previous
-from hsagait.yamlio import atomic_write_bytes
+from hsagait.yamlio import atomic_write_bytes, check_folder
 
 PLOT_SUFFIX = ".png"
 
@@ -30,8 +30,7 @@ def check_plot_path(path: Path, option: str = "--plot") -> None:
     path = Path(path)
     if path.suffix.lower() != PLOT_SUFFIX:
         raise TraceError(f"{option}: {path} must end in {PLOT_SUFFIX} (the plot is a PNG image)")
-    if str(path.parent) and not path.parent.is_dir():
-        raise TraceError(f"{option}: folder {path.parent} does not exist")
+    check_folder(path, option, TraceError)
 
 
 def _save(fig, path: Path) -> Path | None:  # type: ignore[no-untyped-def]
