@@ -57,3 +57,9 @@ def choices(allowed: Iterable[str]) -> str:
     if len(names) <= 1:
         return "".join(names)
     return ", ".join(names[:-1]) + " or " + names[-1]
+
+
+def check_whole(label: str, value: object, error: type[HsagaitError]) -> None:
+    """Raise ``error`` ("<label>: value V must be a whole number >= 1") unless ``value`` is one."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise error(f"{label}: value {value!r} must be a whole number >= 1")

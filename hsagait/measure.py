@@ -13,7 +13,7 @@ import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from hsagait.errors import GaitError, RigError
+from hsagait.errors import GaitError, RigError, check_whole
 from hsagait.evaluate import Measurement, evaluate, measure_pose
 from hsagait.gait import Gait, Velocity, save_with_backup
 from hsagait.rig import NEUTRAL, Pose, Rig
@@ -54,9 +54,8 @@ def measure_gait(
     recover: Recover | None = None,
 ) -> tuple[Velocity, list[Measurement]]:
     """Play ``repeats`` x ``cycles`` cycles of ``gait``; return its velocity and each run."""
-    for label, value in (("--cycles", cycles), ("--repeats", repeats)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise GaitError(f"{label}: value {value!r} must be a whole number >= 1")
+    check_whole("--cycles", cycles, GaitError)
+    check_whole("--repeats", repeats, GaitError)
     if not step_delay > 0:
         raise GaitError(f"step delay: value {step_delay!r} must be greater than 0 seconds")
     workspace = rig.config.workspace

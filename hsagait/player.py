@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from hsagait.errors import GaitError
+from hsagait.errors import GaitError, check_whole
 from hsagait.gait import Step, check_step_delay
 from hsagait.rig import Rig
 
@@ -18,8 +18,7 @@ StepObserver = Callable[[int, float], None]
 
 def check_run(cycles: int, step_delay: float) -> None:
     """Refuse zero or negative cycles, or a step delay out of range."""
-    if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 1:
-        raise GaitError(f"cycles: value {cycles!r} must be a whole number >= 1")
+    check_whole("cycles", cycles, GaitError)
     check_step_delay(step_delay)
 
 

@@ -29,7 +29,7 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from hsagait.errors import SearchError
+from hsagait.errors import SearchError, check_whole
 from hsagait.gait import Pair
 
 Pairs = dict[str, Pair]
@@ -199,8 +199,7 @@ def search(
     on_round: RoundObserver | None = None,
 ) -> SearchResult:
     """``rounds`` chained runs of Algorithm 1, each starting from the previous result."""
-    if isinstance(rounds, bool) or not isinstance(rounds, int) or rounds < 1:
-        raise SearchError(f"--rounds: value {rounds!r} must be a whole number >= 1")
+    check_whole("--rounds", rounds, SearchError)
     per_round = evaluations_per_round(primitives, legs)
     done: list[RoundResult] = []
     current: Mapping[str, Pair] = start

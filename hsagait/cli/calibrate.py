@@ -14,7 +14,7 @@ from rich.table import Table
 from hsagait.cli import common
 from hsagait.cli.track import SOURCE_HELP, open_source
 from hsagait.config import USER_CONFIG_NAME
-from hsagait.errors import TrackingError
+from hsagait.errors import TrackingError, check_whole
 from hsagait.yamlio import check_folder
 
 calibrate_app = typer.Typer(
@@ -182,8 +182,7 @@ def tags(
     from hsagait.tracking.calibration import check_tags
     from hsagait.tracking.frames import SourceEnded
 
-    if frames < 1:
-        raise TrackingError(f"--frames: value {frames} must be a whole number >= 1")
+    check_whole("--frames", frames, TrackingError)
     config = common.resolve_config(ctx)
     t = config.tags
     with ExitStack() as stack:

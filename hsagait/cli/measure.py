@@ -8,7 +8,7 @@ import typer
 from rich.table import Table
 
 from hsagait.cli import common
-from hsagait.errors import GaitError
+from hsagait.errors import GaitError, check_whole
 from hsagait.gait import Gait, Velocity, load_gait
 from hsagait.measure import measure_gait, store_velocity
 from hsagait.rig import Pose, Rig
@@ -75,9 +75,8 @@ def measure(
     realtime: bool | None = common.REALTIME_OPTION,
 ) -> None:
     """Measure each gait's mean velocity and spread per cycle (body frame)."""
-    for label, value in (("--cycles", cycles), ("--repeats", repeats)):
-        if value < 1:
-            raise GaitError(f"{label}: value {value} must be a whole number >= 1")
+    check_whole("--cycles", cycles, GaitError)
+    check_whole("--repeats", repeats, GaitError)
     if step_delay is not None and not step_delay > 0:
         raise GaitError(f"--step-delay: value {step_delay:g} must be greater than 0 seconds")
     if plot is not None:

@@ -8,7 +8,7 @@ import typer
 from rich.table import Table
 
 from hsagait.cli import common
-from hsagait.errors import GaitError
+from hsagait.errors import GaitError, check_whole
 from hsagait.evaluate import evaluate
 from hsagait.gait import check_step_delay, gait_files, load_gait
 from hsagait.rig import NEUTRAL
@@ -58,8 +58,7 @@ def play(
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     gait = load_gait(gait_file, config)
     delay = step_delay if step_delay is not None else (gait.step_delay or config.step_delay)
-    if cycles < 1:
-        raise GaitError(f"--cycles: value {cycles} must be a whole number >= 1")
+    check_whole("--cycles", cycles, GaitError)
     check_step_delay(
         delay, "--step-delay" if step_delay is not None else f"{gait_file}: step_delay"
     )

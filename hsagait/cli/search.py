@@ -25,7 +25,7 @@ from rich.table import Table
 from hsagait.cli import common
 from hsagait.cli.play import velocity_table
 from hsagait.config import RobotConfig
-from hsagait.errors import GaitError, HsagaitError, SearchError
+from hsagait.errors import GaitError, HsagaitError, SearchError, check_whole
 from hsagait.gait import check_step_delay, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset, resolve_reward, reward_from_dict
 from hsagait.search import SearchEvent
@@ -138,9 +138,9 @@ def _settle(value: float | None) -> None:
         raise SearchError(f"--settle: value {value:g} must be a finite number of seconds >= 0")
 
 
-def _whole(name: str, value: int | None, low: int = 1) -> None:
-    if value is not None and value < low:
-        raise SearchError(f"{name}: value {value} must be a whole number >= {low}")
+def _whole(name: str, value: int | None) -> None:
+    if value is not None:
+        check_whole(name, value, SearchError)
 
 
 def _summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> None:

@@ -8,7 +8,7 @@ import typer
 
 from hsagait.cli import common
 from hsagait.config import RobotConfig
-from hsagait.errors import RigError, TraceError
+from hsagait.errors import RigError, TraceError, check_whole
 from hsagait.rig import Rig
 from hsagait.trace import TraceInterrupted, TraceResult, TraceStopped, load_library
 from hsagait.trace.library import GAIT_NAMES
@@ -80,8 +80,8 @@ def _check_options(tolerance: tuple[float, float, float] | None, check_every: in
         for name, value in zip(("x", "y", "theta"), tolerance, strict=True):
             if not value > 0:
                 raise TraceError(f"--tolerance: {name} value {value:g} must be greater than 0")
-    if check_every is not None and check_every < 1:
-        raise TraceError(f"--check-every: value {check_every} must be a whole number >= 1")
+    if check_every is not None:
+        check_whole("--check-every", check_every, TraceError)
 
 
 def _age(rig: Rig, hours: float | None) -> None:

@@ -17,7 +17,7 @@ from rich.table import Table
 
 from hsagait.cli import common
 from hsagait.config import RobotConfig
-from hsagait.errors import TrackingError
+from hsagait.errors import TrackingError, check_whole
 from hsagait.yamlio import atomic_write_text, check_folder
 
 SOURCE_HELP = (
@@ -141,8 +141,8 @@ def track(
     from hsagait.tracking.annotate import annotate
     from hsagait.tracking.frames import SourceEnded
 
-    if frames is not None and frames < 1:
-        raise TrackingError(f"--frames: value {frames} must be a whole number >= 1")
+    if frames is not None:
+        check_whole("--frames", frames, TrackingError)
     if csv is not None:
         check_folder(csv, "--csv", TrackingError)
     config = common.resolve_config(ctx, seed=seed)

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from hsagait.errors import TraceError
+from hsagait.errors import TraceError, check_whole
 from hsagait.rig import Pose, Rig, wrap_angle
 from hsagait.trace.driver import Driver, Observer, TraceResult
 from hsagait.trace.library import GAIT_AXES, GAIT_NAMES, GaitLibrary
@@ -186,8 +186,7 @@ def trace_open_loop(
     ``trace.check_every``), which is also the planner's check interval, and ``tolerance``
     the planner's. Raises TraceStopped (log saved) on a safety stop."""
     every = check_every if check_every is not None else rig.config.trace.check_every
-    if every < 1:
-        raise TraceError(f"check every: value {every} must be a whole number >= 1")
+    check_whole("check every", every, TraceError)
     if plan not in PLANS:
         raise TraceError(f"--plan: unknown plan '{plan}'; allowed: 'primary' or 'model'")
     log = PoseLog(path=path, mode="open loop" if plan == "primary" else "open loop, model plan")

@@ -26,7 +26,7 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
-from hsagait.errors import TraceError
+from hsagait.errors import TraceError, check_whole
 from hsagait.rig import Pose, Rig, wrap_angle
 from hsagait.trace.driver import Driver, GaitPlayer, Observer, TraceResult, chunk
 from hsagait.trace.library import AXIS_NAMES, GAIT_AXES, GaitLibrary, gait_for
@@ -87,8 +87,7 @@ class ClosedLoop:
         for i, tol in enumerate(tolerance):
             if not tol > 0:
                 raise TraceError(f"tolerance {AXIS_NAMES[i]}: value {tol:g} must be greater than 0")
-        if check_every < 1:
-            raise TraceError(f"check every: value {check_every} must be a whole number >= 1")
+        check_whole("check every", check_every, TraceError)
         self.driver = driver
         self.tolerance = tolerance
         self.k = check_every
