@@ -197,8 +197,18 @@ def _remeasure(rig: Rig, job: Job, settings: RunSettings, prompt: Prompt | None)
         prompt=prompt,
     )
     online = estimate_from([(m.per_cycle, m.cycles) for m in runs], config.adapt.half_life)
-    fresh = job.gait.with_(online=None)
-    after, backup = store_velocity(job.path, fresh, velocity, config.files.history_versions, online)
+    # The estimate starts afresh from these runs (the file's is replaced, not continued). A
+    # searched gait's file is locked for the whole run by the caller (lock_outputs of the
+    # maintenance's plans, cli/maintain.py); a raw-steps gait's is locked here.
+    after, backup = store_velocity(
+        job.path,
+        job.gait,
+        velocity,
+        config.files.history_versions,
+        lambda _: online,
+        config,
+        lock=job.plan is None,
+    )
     return Maintained(job, after, _change(job, after, config), None, backup)
 
 

@@ -9,15 +9,25 @@ pose is lost is repeated. The robot is left at neutral on every exit path.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 from hsagait.adapt import Sample, Saved, fold, now, update_online
+from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, HsagaitError, RigError, TagNotVisible, check_whole
 from hsagait.evaluate import Measurement, evaluate, velocity_from
-from hsagait.fileio import HISTORY_VERSIONS, check_output_path
-from hsagait.gait import Gait, OnlineVelocity, Velocity, check_step_delay, save_with_backup
+from hsagait.fileio import HISTORY_VERSIONS, OutputLock, check_output_path
+from hsagait.gait import (
+    Gait,
+    OnlineVelocity,
+    Velocity,
+    check_step_delay,
+    load_gait,
+    save_with_backup,
+)
 from hsagait.interfaces import NEUTRAL, Pose
 from hsagait.rig import Rig
 from hsagait.workspace import MAX_PAUSES, Prompt, WorkspaceGuard
@@ -76,14 +86,45 @@ def store_velocity(
     gait: Gait,
     velocity: Velocity,
     keep: int = HISTORY_VERSIONS,
-    online: OnlineVelocity | None = None,
+    estimate: Callable[[Gait], OnlineVelocity | None] | None = None,
+    config: RobotConfig | None = None,
+    *,
+    lock: bool = True,
 ) -> tuple[Gait, Path | None]:
-    """Write ``velocity`` (and ``online``, the estimate with the runs folded in, if given)
-    into the gait file at ``path`` (atomically), the previous version kept in
-    ``<folder>/.history/`` as the search does; return the new gait and that copy."""
-    updated = gait.with_(velocity=velocity)
+    """Write ``velocity`` into the gait file at ``path`` (atomically), the previous version
+    kept in ``<folder>/.history/`` as the search does; return the new gait and that copy.
+
+    With ``config``, a read-modify-write under the file's output lock (as the online
+    estimates are written; ``lock=False`` when the caller already holds it): the file is read
+    again, so that what another command wrote meanwhile is kept (its online estimate is the
+    one ``estimate`` continues), and nothing is stored (a GaitError) if the file no longer
+    holds ``gait``'s steps (re-learned meanwhile) or another run is writing it.
+    ``estimate(current)`` gives the online estimate to store (None: the file's stays)."""
+    if config is None:
+        return _store(path, gait, velocity, keep, estimate)
+    with OutputLock.acquire(path, f"{path}", GaitError) if lock else contextlib.nullcontext():
+        current = gait
+        if path.exists():
+            current = load_gait(path, config, online=gait.ignored_online is None)
+            if not current.same_motion(gait):
+                raise GaitError(
+                    f"{path}: holds other steps than the gait that was measured (re-learned "
+                    "meanwhile?); its velocity was not stored"
+                )
+        return _store(path, current, velocity, keep, estimate)
+
+
+def _store(
+    path: Path,
+    current: Gait,
+    velocity: Velocity,
+    keep: int,
+    estimate: Callable[[Gait], OnlineVelocity | None] | None,
+) -> tuple[Gait, Path | None]:
+    updated = current.with_(velocity=velocity)
+    online = estimate(current) if estimate is not None else None
     if online is not None:
-        updated = updated.with_(online=online)
+        updated = updated.with_(online=online, ignored_online=None)
     backup = save_with_backup(updated, path, keep)
     return updated, backup
 
@@ -164,11 +205,18 @@ def measure_gaits(
         result = GaitMeasurement(path, gait, velocity, delay)
         record = online and gait.ignored_online is None
         if store:
-            estimate = online_after_runs(gait, runs, config.adapt.half_life) if record else None
+            half_life = config.adapt.half_life
+            fold_runs = partial(online_after_runs, runs=runs, half_life=half_life)
             try:
-                _, backup = store_velocity(
-                    path, gait, velocity, config.files.history_versions, estimate
+                stored, backup = store_velocity(
+                    path,
+                    gait,
+                    velocity,
+                    config.files.history_versions,
+                    fold_runs if record else None,
+                    config,
                 )
+                estimate = stored.online if record else None
                 result = GaitMeasurement(path, gait, velocity, delay, True, backup, None, estimate)
             except HsagaitError as exc:
                 result = GaitMeasurement(path, gait, velocity, delay, problem=exc)

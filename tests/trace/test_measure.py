@@ -73,3 +73,70 @@ def test_bad_counts_refused(tmp_path: Path, config: RobotConfig):
     rig, _ = fake_rig(config)
     with pytest.raises(GaitError, match="repeats: value 0"):
         measure_gait(rig, gait, cycles=2, repeats=0, step_delay=0.1)
+
+
+def _measure_with(tmp_path: Path, config: RobotConfig, meanwhile):  # type: ignore[no-untyped-def]
+    """Measure forward (4 x 5 cycles) while ``meanwhile(path)`` runs after the gait was loaded
+    and before its velocity is stored, as another command would."""
+    from hsagait.measure import measure_gaits
+
+    write_library(tmp_path)
+    path = tmp_path / "forward.yaml"
+    gait = load_gait(path, config)
+    rig, _ = fake_rig(config)
+    return path, measure_gaits(
+        rig, [(path, gait)], cycles=5, repeats=4, step_delay=0.1,
+        on_start=lambda p, g, d: meanwhile(p),
+    )[0]  # fmt: skip
+
+
+def test_measure_continues_an_online_estimate_written_meanwhile(
+    tmp_path: Path, config: RobotConfig
+) -> None:
+    """A trace folded 30 cycles into forward's estimate while it was measured: the stored
+    estimate continues that one (30 + 19 steady cycles of the 20 measured: the first run
+    starts from standing), nothing is lost."""
+    from hsagait.adapt import Sample, now, update_online
+
+    def trace(path: Path) -> None:
+        sample = Sample((0.001, 0.0, 0.0), 30, False, now())
+        saved = update_online(path, load_gait(path, config), [sample], config)
+        assert saved.problem is None
+
+    path, result = _measure_with(tmp_path, config, trace)
+    assert result.stored and result.problem is None
+    after = load_gait(path, config)
+    assert after.online is not None and after.online.steady.cycles == 30 + 19
+    assert after.velocity == result.velocity
+
+
+def test_measure_stores_nothing_into_a_gait_re_learned_meanwhile(
+    tmp_path: Path, config: RobotConfig
+) -> None:
+    """The file got other steps while the gait was measured (a maintain elsewhere): the
+    measured velocity belongs to the old steps and is not written over the new gait."""
+    from hsagait.gait import save_gait
+
+    def relearn(path: Path) -> None:
+        gait = load_gait(path, config)
+        save_gait(gait.with_(steps=list(reversed(gait.steps))), path)
+
+    path, result = _measure_with(tmp_path, config, relearn)
+    assert not result.stored
+    assert result.problem is not None and "re-learned meanwhile" in str(result.problem)
+    assert load_gait(path, config).velocity != result.velocity
+
+
+def test_measure_does_not_write_a_gait_another_run_is_writing(
+    tmp_path: Path, config: RobotConfig
+) -> None:
+    """A search holds the gait file's output lock: measure names it and stores nothing."""
+    from hsagait.fileio import OutputLock
+
+    locks: list[OutputLock] = []
+    path, result = _measure_with(
+        tmp_path, config, lambda p: locks.append(OutputLock.acquire(p, str(p), GaitError))
+    )
+    locks[0].release()
+    assert not result.stored
+    assert result.problem is not None and "is being written by" in str(result.problem)
