@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from hsagait.errors import ConfigError, choices, did_you_mean
-from hsagait.fileio import atomic_write_text, read_yaml, update_yaml_document
+from hsagait.fileio import atomic_write_text, keep_previous, read_yaml, update_yaml_document
 
 CONFIG_FORMAT = 1
 N_SERVOS = 16
@@ -473,23 +473,31 @@ def config_section(path: Path, data: dict[str, Any], section: str) -> dict[Any, 
     return dict(part)
 
 
-def write_config_file(path: Path, data: dict[str, Any]) -> None:
-    """Write user config ``data`` to ``path`` atomically, refusing what the loader would reject.
+def write_config_file(path: Path, data: dict[str, Any]) -> Path | None:
+    """Write user config ``data`` to ``path`` atomically, refusing what the loader would reject;
+    return the copy of the previous version kept in ``<folder>/.history/`` (None if there was
+    no file, or nothing changed).
 
     The file is written by hand too: when it exists, it is updated in place as a document
     (ruamel.yaml round trip), so its comments, key order and layout survive and only the
-    values that changed are rewritten.
+    values that changed are rewritten; the previous version is kept as gaits' are (the newest
+    ``files.history_versions`` copies).
     """
-    parse_config(merge(read_yaml(default_config_path(), ConfigError), data), str(path))
+    parsed = parse_config(merge(read_yaml(default_config_path(), ConfigError), data), str(path))
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8") if path.is_file() else ""
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read ({exc.__class__.__name__}: {exc})") from None
+    updated = update_yaml_document(text, data)
+    if path.is_file() and updated == text:
+        return None
+    backup = keep_previous(path, ConfigError, keep=parsed.files.history_versions)
     try:
-        atomic_write_text(path, update_yaml_document(text, data))
+        atomic_write_text(path, updated)
     except OSError as exc:
         raise ConfigError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    return backup
 
 
 # The file's top level: scalars and lists, then one section per config dataclass.

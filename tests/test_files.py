@@ -167,6 +167,21 @@ def test_servo_jog_save_keeps_the_comments(tmp_path: Path) -> None:
     assert read_config_file(path)["servos"][0] == {"pulse_us": [510, 1490, 2490], "direction": -1}
 
 
+def test_a_config_write_keeps_the_previous_version(tmp_path: Path) -> None:
+    """servo jog / calibrate write the user's hand-edited config: the version before each
+    write goes to .history/ (as gaits' do); a write that changes nothing keeps no copy."""
+    from hsagait.cli.servo import save_calibration
+
+    path = tmp_path / "hsagait.yaml"
+    path.write_text(COMMENTED)
+    kept = save_calibration(path, 0, [510, 1490, 2490], -1)
+    assert kept is not None and kept.parent == tmp_path / ".history"
+    assert kept.read_text() == COMMENTED
+    assert write_config_file(path, read_config_file(path)) is None  # nothing changed
+    assert len(list((tmp_path / ".history").iterdir())) == 1
+    assert write_config_file(tmp_path / "new.yaml", {"robot": "sim"}) is None  # no earlier file
+
+
 # --- item 18: --config after the command ------------------------------------------------------
 
 

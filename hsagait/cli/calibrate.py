@@ -175,8 +175,10 @@ def camera(
             f"against the printed board and use sharper views"
         )
     if write:
-        write_calibration(target, result)
-        common.console.print(f"wrote camera intrinsics and distortion to {target}")
+        kept = write_calibration(target, result)
+        common.console.print(
+            f"wrote camera intrinsics and distortion to {target}" + common.kept_note(kept)
+        )
 
 
 @calibrate_app.command("tags")

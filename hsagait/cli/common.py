@@ -110,6 +110,11 @@ def note_created(folder: Path | None) -> None:
         err_console.print(f"created folder {folder}", markup=False, soft_wrap=True)
 
 
+def kept_note(backup: Path | None) -> str:
+    """' (previous version kept as PATH)', or '' when there was no previous version."""
+    return f" (previous version kept as {backup})" if backup is not None else ""
+
+
 def message(exc: HsagaitError) -> str:
     """A library error as the user of the command line reads it (fields shown as flags)."""
     return exc.render(FLAGS)

@@ -135,7 +135,7 @@ def maintain_cmd(
             shown = progress.pop("now", None)
             if shown is not None:
                 shown.__exit__(None, None, None)
-            kept = f" (previous version kept as {done.backup})" if done.backup else ""
+            kept = common.kept_note(done.backup)
             what = "re-learned"
             if done.kept and done.outcome is not None and done.outcome.kept is not None:
                 what = (

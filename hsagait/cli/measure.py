@@ -127,7 +127,7 @@ def measure(
         )
     for m in results:
         if m.stored:
-            previous = f" (previous version kept as {m.backup})" if m.backup is not None else ""
+            previous = common.kept_note(m.backup)
             steady = m.online.steady if m.online is not None else None
             online = f", online estimate now {steady.cycles} steady cycles" if steady else ""
             common.console.print(

@@ -288,9 +288,10 @@ def jog(
         if not saved:
             common.console.print("quit without saving")
             return
-        save_calibration(target, index, values, direction)
+        kept = save_calibration(target, index, values, direction)
         common.console.print(
             f"saved servos.{index}: pulse_us {values}, direction {direction:+d} to {target}"
+            + common.kept_note(kept)
         )
 
 
@@ -304,15 +305,16 @@ def read_key() -> str:
         return "q"
 
 
-def save_calibration(path: Path, index: int, pulse_us: list[int], direction: int) -> None:
-    """Merge one servo's calibration into the user config at ``path`` (atomically, validated)."""
+def save_calibration(path: Path, index: int, pulse_us: list[int], direction: int) -> Path | None:
+    """Merge one servo's calibration into the user config at ``path`` (atomically, validated);
+    return the copy of the previous version kept in ``.history/``."""
     existing = read_config_file(path, missing_ok=True)
     servos = config_section(path, existing, "servos")
     entry = dict(servos.get(index) or {})
     entry["pulse_us"] = [int(v) for v in pulse_us]
     entry["direction"] = int(direction)
     servos[index] = entry
-    write_config_file(path, {**existing, "servos": servos})
+    return write_config_file(path, {**existing, "servos": servos})
 
 
 def register(app: typer.Typer) -> None:

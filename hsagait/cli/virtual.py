@@ -164,7 +164,7 @@ def virtual(
         data = robot.client_config(base)
         if write_config is not None:
             kept = write_client_config(write_config, data)
-            previous = f" (previous version kept as {kept})" if kept else ""
+            previous = common.kept_note(kept)
             say(
                 f"  config       wrote {write_config}{previous}: hsagait -c {write_config} doctor",
                 markup=False,

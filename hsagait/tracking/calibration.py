@@ -167,8 +167,9 @@ def calibrate(images: Iterable[np.ndarray], spec: BoardSpec, *, min_views: int =
     )
 
 
-def write_calibration(path: Path, result: Calibration) -> dict[str, Any]:
-    """Merge the intrinsics into the robot config at ``path`` (created if missing), atomically."""
+def write_calibration(path: Path, result: Calibration) -> Path | None:
+    """Merge the intrinsics into the robot config at ``path`` (created if missing), atomically;
+    return the copy of the previous version kept in ``.history/`` (None: no earlier file)."""
     path = Path(path)
     data = read_config_file(path, missing_ok=True)
     camera = config_section(path, data, "camera")
@@ -184,8 +185,7 @@ def write_calibration(path: Path, result: Calibration) -> dict[str, Any]:
         }
     )
     data["camera"] = camera
-    write_config_file(path, data)
-    return data
+    return write_config_file(path, data)
 
 
 @dataclass(frozen=True)
