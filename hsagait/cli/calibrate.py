@@ -177,7 +177,9 @@ def camera(
     if write:
         kept = write_calibration(target, result)
         common.console.print(
-            f"wrote camera intrinsics and distortion to {target}" + common.kept_note(kept)
+            f"wrote camera intrinsics and distortion to {target}" + common.kept_note(kept),
+            markup=False,
+            soft_wrap=True,
         )
 
 

@@ -291,7 +291,9 @@ def jog(
         kept = save_calibration(target, index, values, direction)
         common.console.print(
             f"saved servos.{index}: pulse_us {values}, direction {direction:+d} to {target}"
-            + common.kept_note(kept)
+            + common.kept_note(kept),
+            markup=False,
+            soft_wrap=True,
         )
 
 
