@@ -140,3 +140,4 @@ def test_measure_does_not_write_a_gait_another_run_is_writing(
     locks[0].release()
     assert not result.stored
     assert result.problem is not None and "is being written by" in str(result.problem)
+    assert load_gait(path, config).velocity != result.velocity  # the file as it was
