@@ -17,15 +17,20 @@ fresh robot, with the simulator's noise and wear, measuring ground-truth poses.
 ``--harder``: the same on a harder robot: twice the noise, +-30 % variation, aged 2 h.
 ``--quick``: 3 robots x 3 presets (forward, left, turn-right), 2 leg orders x 3 rounds for
 the reference: a few minutes, for trying changes.
+``--reference FILE``: the best-known rewards recorded in an earlier run's ``--json`` file, so
+that no reference search runs: with ``--methods model --method-seeds 0,1,2`` a method change
+is judged on 18 cases x 3 seeds in about two minutes (the method's own spread shows).
 
     python benchmarks/search_quality.py [--robots 10] [--methods paper,model,random]
         [--twice] [--harder] [--quick] [--jobs 2] [--json FILE]
+        [--reference FILE] [--method-seeds 0,1,2]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import random
 import statistics
 import time
@@ -79,13 +84,14 @@ def remeasure(config: RobotConfig, reward: Reward, pairs: Pairs, aged: float) ->
 
 
 def method_gait(
-    config: RobotConfig, reward: Reward, method: str, rounds: int, aged: float
+    config: RobotConfig, reward: Reward, method: str, rounds: int, aged: float, seed: int = 0
 ) -> Pairs:
-    """The gait ``method`` finds in ``rounds`` x Algorithm 1's robot time, on a fresh robot."""
+    """The gait ``method`` finds in ``rounds`` x Algorithm 1's robot time, on a fresh robot
+    (``seed``: the method's own, ``--method-seed``)."""
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
     result = run_method(
-        MethodSettings(method), ev, config.primitive_names, neutral_pairs(config), config.legs,
-        rounds=rounds,
+        MethodSettings(method, seed=seed), ev, config.primitive_names, neutral_pairs(config),
+        config.legs, rounds=rounds,
     )  # fmt: skip
     return result.pairs
 
@@ -99,7 +105,9 @@ def rounds_of(
     return [r.pairs for r in result.rounds]
 
 
-def random_search(config: RobotConfig, reward: Reward, seed: int, aged: float) -> list:
+def random_search(
+    config: RobotConfig, reward: Reward, seed: int, aged: float
+) -> list[tuple[float, Pairs]]:
     """(measured reward, pairs) of 196 random gaits on one fresh robot, best first."""
     rng = random.Random(seed)
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
@@ -112,9 +120,13 @@ def random_search(config: RobotConfig, reward: Reward, seed: int, aged: float) -
     return samples
 
 
-def one(job: tuple[int, str, tuple[str, ...], bool, int, int, bool]) -> dict[str, Any]:
-    """All measurements for one robot and preset."""
-    seed, name, methods, twice, orders, big_rounds, harder = job
+Job = tuple[int, str, tuple[str, ...], bool, int, int, bool, int, float | None]
+
+
+def one(job: Job) -> dict[str, Any]:
+    """All measurements for one robot and preset (and method seed). ``known``: the best-known
+    reward recorded by an earlier run (``--reference``); then no reference search is run."""
+    seed, name, methods, twice, orders, big_rounds, harder, method_seed, known = job
     t0 = time.monotonic()
     config = _config(seed, harder)
     aged = 2.0 if harder else 0.0
@@ -122,15 +134,15 @@ def one(job: tuple[int, str, tuple[str, ...], bool, int, int, bool]) -> dict[str
     candidates: dict[str, Pairs] = {}
     for method in methods:
         if method == "random":
-            samples = random_search(config, reward, 1000 + seed, aged)
+            samples = random_search(config, reward, 1000 + seed + 7919 * method_seed, aged)
             candidates["random"] = samples[0][1]
             for k, (_, pairs) in enumerate(samples[1:5], start=2):
                 candidates[f"ref-random-{k}"] = pairs
             continue
         for rounds in (1, 2) if twice else (1,):
             label = method if rounds == 1 else f"{method} x2"
-            candidates[label] = method_gait(config, reward, method, rounds, aged)
-    for order in ORDERS[:orders]:
+            candidates[label] = method_gait(config, reward, method, rounds, aged, method_seed)
+    for order in ORDERS[:orders] if known is None else ():
         for r, pairs in enumerate(rounds_of(config, reward, order, big_rounds, aged)):
             candidates[f"ref-{order}-round-{r + 1}"] = pairs
     measured: dict[str, float] = {}
@@ -140,11 +152,18 @@ def one(job: tuple[int, str, tuple[str, ...], bool, int, int, bool]) -> dict[str
         if key not in cache:
             cache[key] = remeasure(config, reward, pairs, aged)
         measured[label] = cache[key]
+    if known is not None:
+        measured["ref-recorded"] = known
     best_label = max(measured, key=lambda k: measured[k])
-    old_best = max(v for k, v in measured.items() if k.startswith("ref-") or k.startswith(PAPER))
+    old_best = max(
+        (v for k, v in measured.items() if k.startswith("ref-") or k.startswith(PAPER)),
+        default=-math.inf,
+    )
     return {
         "seed": seed,
         "preset": name,
+        "harder": harder,
+        "method_seed": method_seed,
         "measured": measured,
         "best_label": best_label,
         "best": measured[best_label],
@@ -152,6 +171,30 @@ def one(job: tuple[int, str, tuple[str, ...], bool, int, int, bool]) -> dict[str
         "gaits": {k: v for k, v in candidates.items() if not k.startswith("ref-")},
         "seconds": time.monotonic() - t0,
     }
+
+
+def share_best(rows: list[dict[str, Any]]) -> None:
+    """One best-known per robot and preset: the best over all its rows (method seeds)."""
+    groups: dict[tuple[int, str], list[dict[str, Any]]] = {}
+    for row in rows:
+        groups.setdefault((row["seed"], row["preset"]), []).append(row)
+    for group in groups.values():
+        top = max(group, key=lambda r: r["best"])
+        for row in group:
+            row["best"], row["best_label"] = top["best"], top["best_label"]
+
+
+def recorded_best(path: str, harder: bool) -> dict[tuple[int, str], float]:
+    """Best-known reward per (robot seed, preset) from an earlier run's ``--json`` file."""
+    with open(path, encoding="utf-8") as handle:
+        rows = json.load(handle)
+    best: dict[tuple[int, str], float] = {}
+    for row in rows:
+        if "harder" in row and bool(row["harder"]) != harder:  # files before it was recorded
+            continue
+        key = (int(row["seed"]), str(row["preset"]))
+        best[key] = max(best.get(key, -math.inf), float(row["best"]))
+    return best
 
 
 def fraction(value: float, best: float) -> float | None:
@@ -207,6 +250,19 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="3 robots, 3 presets, short reference")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--json", type=str, default=None, help="write raw results here")
+    parser.add_argument(
+        "--reference",
+        type=str,
+        default=None,
+        help="an earlier run's --json file: take each case's best-known from it (the long "
+        "reference searches are skipped: about a minute for 18 cases, for trying method changes)",
+    )
+    parser.add_argument(
+        "--method-seeds",
+        type=str,
+        default="0",
+        help="method seeds (--method-seed), e.g. 0,1,2: every case once per seed, pooled",
+    )
     args = parser.parse_args()
     if args.quick:
         args.robots, args.presets = 3, ",".join(QUICK_PRESETS)
@@ -219,11 +275,19 @@ def main() -> None:
     for m in methods:
         if m != "random":
             MethodSettings(m).check()
-    jobs = [
-        (s, p, methods, args.twice, args.orders, args.big_rounds, args.harder)
+    method_seeds = [int(s) for s in args.method_seeds.split(",")]
+    known = recorded_best(args.reference, args.harder) if args.reference else None
+    if known is not None:
+        missing = [(s, p) for s in seeds for p in presets if (s, p) not in known]
+        if missing:
+            raise SystemExit(f"--reference {args.reference}: no best-known for {missing}")
+    jobs: list[Job] = [
+        (s, p, methods, args.twice, args.orders, args.big_rounds, args.harder, ms,
+         None if known is None else known[(s, p)])
+        for ms in method_seeds
         for s in seeds
         for p in presets
-    ]
+    ]  # fmt: skip
     labels = [m for m in methods] + (
         [f"{m} x2" for m in methods if m != "random"] if args.twice else []
     )
@@ -235,15 +299,19 @@ def main() -> None:
             m = row["measured"]
             print(
                 f"seed {row['seed']:>2} {row['preset']:<10} "
+                + (f"method seed {row['method_seed']} " if len(method_seeds) > 1 else "")
                 + " ".join(f"{k} {m[k]:+.4f}" for k in labels)
                 + f" best {row['best']:+.4f} ({row['best_label']}) {row['seconds']:.0f} s",
                 flush=True,
             )
+    share_best(rows)
     robot = (
         "harder robot (2x noise, +-30 % variation, aged 2 h)" if args.harder else "default robot"
     )
     print(
-        f"\n{len(seeds)} robots x {len(presets)} presets on the {robot}, "
+        f"\n{len(seeds)} robots x {len(presets)} presets"
+        + (f" x {len(method_seeds)} method seeds" if len(method_seeds) > 1 else "")
+        + f" on the {robot}, "
         f"{time.monotonic() - t0:.0f} s; fraction of the best-known gait's re-measured reward:"
     )
     report(rows, labels)

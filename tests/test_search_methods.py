@@ -84,6 +84,21 @@ def test_one_lucky_measurement_does_not_decide(config) -> None:  # type: ignore[
     assert result.pairs != lucky and result.reward == 1.0
 
 
+@pytest.mark.parametrize("budget", [99, 100, 155, 196])
+def test_a_sweep_cut_short_by_the_budget_never_changes_a_step_blind(config, budget: int) -> None:  # type: ignore[no-untyped-def]
+    """The start gait is the only good one (noiseless). Whatever evaluation the budget ends
+    on, a half-done sweep has measured the current choice first, so the start gait stays."""
+    names = config.primitive_names
+    start = {leg: ("extend", "contract") for leg in config.legs}
+
+    def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
+        return Scored(sum(1.0 for leg in pairs if pairs[leg] == start[leg]))
+
+    result = model_search(reward, names, dict(start), config.legs, budget=budget, seed=0)
+    assert result.evaluations == budget
+    assert result.pairs == start and result.reward == 4.0
+
+
 @pytest.mark.parametrize("interrupt_at", [2, 40, 350, 587])
 def test_a_model_search_interrupted_then_resumed_equals_uninterrupted(
     tmp_path: Path,

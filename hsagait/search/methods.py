@@ -7,7 +7,7 @@
   tree-structured Parzen estimator over the eight categorical choices, two steps per leg,
   seeded so that a search replays exactly) for half the budget; then the best gait by mean
   is refined one leg step at a time: each sweep tries the seven primitives for one step of
-  one leg (the current one measured again among them) and keeps the best of that sweep, so
+  one leg (the current one measured again, first) and keeps the best of that sweep, so
   a lucky measurement earlier in the search never sets a bar the robot cannot meet again.
 
 Every method is a pure function of an ``evaluate(pairs)`` callable, as Algorithm 1 is: the
@@ -212,7 +212,7 @@ def model_search(
             start_reward = reward
         study.tell(trial, reward)
     # 2. Refine: from the best gait by mean, sweep one leg's step at a time over the seven
-    # primitives (the current one measured again among them) and keep the best of the sweep,
+    # primitives (the current one measured again, first) and keep the best of the sweep,
     # in a new leg order each sweep, until the budget is spent.
     current = {leg: [str(a), str(b)] for leg, (a, b) in best.pairs.items()}
     sweep = 0
@@ -220,7 +220,10 @@ def model_search(
         for leg in REFINE_ORDERS[sweep % len(REFINE_ORDERS)](list(legs)):
             for step in (0, 1):
                 tried: list[tuple[float, str]] = []
-                for name in names:
+                # The current choice first: a sweep the budget cuts short then still holds
+                # it, so a change is always measured against it (never made blind).
+                here = current[leg][step]
+                for name in [here, *(n for n in names if n != here)]:
                     if count[0] >= budget:
                         break
                     trial_gait = {lg: (v[0], v[1]) for lg, v in current.items()}
