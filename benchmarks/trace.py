@@ -81,11 +81,18 @@ PLOTTED = (PREDICTIVE, PAPER, "open")
 SHAPES = (("circle", 0.15), ("figure8", None), ("S", None))
 
 
+# A pose farther than this from the path does not advance the progress: a robot that strayed
+# or ran past the path's end has not got through that part (the projection of a pose far
+# beyond the last point would otherwise count as reaching it). Twice the drift tolerance.
+NEAR_PATH = 0.10  # m
+
+
 def covered(result: TraceResult) -> float:
     """Fraction of the path's length the run got through before it ended (or stopped): the
     robot's progress along the target polyline, followed pose by pose and only forwards (the
     nearest of the edges from the current one to 5 cm ahead), so that neither an acute corner
-    nor a figure-8's crossing is taken for an earlier part of the path."""
+    nor a figure-8's crossing is taken for an earlier part of the path; only poses within
+    ``NEAR_PATH`` of the path count."""
     rows = [r for r in result.log.rows if r.phase == "path"]
     points = np.array(result.log.path, dtype=float)
     a, d = points[:-1], points[1:] - points[:-1]
@@ -105,7 +112,10 @@ def covered(result: TraceResult) -> float:
             if best is None or gap < best[0]:
                 best = (gap, k, along)
         assert best is not None
-        _, edge, along = best
+        gap, k, along = best
+        if gap > NEAR_PATH:
+            continue
+        edge = k
         progress = max(progress, float(s0[edge]) + along)
     return min(progress / total, 1.0)
 
