@@ -4,7 +4,8 @@ Run: python benchmarks/sim_speed.py [--cycles N]
 Prints a table: CPU time per cycle (this process only, so other load on the machine
 counts less against it), ratio to real time, for the default simulator (datasheet
 servos, 10 ms timestep) and variants, the earlier lag servo model (4 ms timestep) among them,
-plus the bare physics cost (mj_step only, default model) for comparison.
+plus the physics alone: the time inside mj_step while the default gait walks, and bare
+mj_step calls on a standing robot (cheaper: the contact solver converges sooner).
 """
 
 from __future__ import annotations
@@ -45,8 +46,32 @@ def time_gait(config, cycles: int) -> float:
     return best
 
 
+def time_walking_physics(config, cycles: int) -> float:
+    """CPU seconds per cycle spent inside ``mj_step`` while the gait walks (the rest of a
+    cycle is Python: commands, noise, environment). ``mj_step`` is wrapped for the run only."""
+    rig = make_sim_rig(config)
+    gait = gait_from_pairs(config, PAIRS)
+    play_steps(rig, gait.steps, 5, STEP_DELAY)
+    inside = [0.0]
+    step = mujoco.mj_step
+
+    def timed(model, data, nstep=1):  # type: ignore[no-untyped-def]
+        t0 = time.process_time()
+        step(model, data, nstep)
+        inside[0] += time.process_time() - t0
+
+    mujoco.mj_step = timed
+    try:
+        play_steps(rig, gait.steps, cycles, STEP_DELAY)
+    finally:
+        mujoco.mj_step = step
+    rig.close()
+    return inside[0] / cycles
+
+
 def time_physics(config, cycles: int) -> float:
-    """Seconds per cycle of bare mj_step calls for the same amount of physics time."""
+    """Seconds per cycle of bare mj_step calls for the same amount of physics time (the robot
+    standing: no new commands, so the contact solver converges in fewer iterations)."""
     rig = make_sim_rig(config)
     world = rig.sim.world
     nstep = round(3 * STEP_DELAY / world.dt)
@@ -71,7 +96,8 @@ def main() -> None:
             "sim, servo lag (earlier model)",
             time_gait(base.with_sim(servo=ServoConfig(model="lag")), args.cycles),
         ),
-        ("bare mj_step (same physics)", time_physics(base, args.cycles)),
+        ("mj_step alone, while walking", time_walking_physics(base, args.cycles)),
+        ("bare mj_step, robot standing", time_physics(base, args.cycles)),
     ]
     print(
         f"machine: {platform.machine()} {platform.processor() or ''}, mujoco {mujoco.__version__}, "
