@@ -386,16 +386,9 @@ def main() -> None:
 
 
 def write_section(body: str) -> None:
-    from hsagait.fileio import atomic_write_text
+    from hsagait.fileio import write_markdown_section
 
-    text = DOC.read_text(encoding="utf-8") if DOC.exists() else "# Adaptation\n"
-    section = f"## {SECTION}\n\n{body}\n"
-    pattern = re.compile(rf"^## {SECTION}\n.*?(?=^## |\Z)", re.S | re.M)
-    if pattern.search(text):
-        text = pattern.sub(lambda _: section + "\n", text, count=1).rstrip() + "\n"
-    else:
-        text = text.rstrip() + "\n\n" + section
-    atomic_write_text(DOC, text)
+    write_markdown_section(DOC, SECTION, body, "Adaptation")
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ import argparse
 import dataclasses
 import math
 import platform
-import re
 import sys
 import time
 from pathlib import Path
@@ -190,17 +189,9 @@ def table(rows: list[tuple[str, dict[str, float], str]], speed: dict[str, float]
 
 
 def write_section(body: str) -> None:
-    text = DOC.read_text(encoding="utf-8") if DOC.exists() else "# Benchmarks\n"
-    section = f"## Tracker\n\n{body}\n"
-    pattern = re.compile(r"^## Tracker\n.*?(?=^## |\Z)", re.S | re.M)
-    if pattern.search(text):
-        text = pattern.sub(lambda _: section + "\n", text, count=1).rstrip() + "\n"
-    else:
-        text = text.rstrip() + "\n\n" + section
-    from hsagait.fileio import atomic_write_text
+    from hsagait.fileio import write_markdown_section
 
-    DOC.parent.mkdir(exist_ok=True)
-    atomic_write_text(DOC, text)
+    write_markdown_section(DOC, "Tracker", body, "Benchmarks")
 
 
 def main() -> None:

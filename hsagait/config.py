@@ -485,12 +485,13 @@ def write_config_file(path: Path, data: dict[str, Any]) -> Path | None:
     """
     parsed = parse_config(merge(read_yaml(default_config_path(), ConfigError), data), str(path))
     path = Path(path)
+    exists = path.is_file()
     try:
-        text = path.read_text(encoding="utf-8") if path.is_file() else ""
+        text = path.read_text(encoding="utf-8") if exists else ""
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read ({exc.__class__.__name__}: {exc})") from None
     updated = update_yaml_document(text, data)
-    if path.is_file() and updated == text:
+    if exists and updated == text:
         return None
     backup = keep_previous(path, ConfigError, keep=parsed.files.history_versions)
     try:

@@ -276,6 +276,22 @@ def keep_previous(
     return backup
 
 
+def write_markdown_section(path: Path, heading: str, body: str, title: str) -> None:
+    """Put ``body`` under ``## heading`` in the Markdown file at ``path``, atomically: the
+    section's old text (up to the next ``## `` heading) is replaced, or the section appended;
+    a missing file starts as ``# title`` (how benchmarks write their figures into docs/)."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8") if path.exists() else f"# {title}\n"
+    section = f"## {heading}\n\n{body}\n"
+    pattern = re.compile(rf"^## {re.escape(heading)}\n.*?(?=^## |\Z)", re.S | re.M)
+    if pattern.search(text):
+        text = pattern.sub(lambda _: section + "\n", text, count=1).rstrip() + "\n"
+    else:
+        text = text.rstrip() + "\n\n" + section
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, text)
+
+
 class OutputLock:
     """An exclusive claim on an output file for one run: ``<file>.lock`` next to it, locked
     with ``flock`` (released by the kernel if the process dies, so a stale lock file from a

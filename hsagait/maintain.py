@@ -201,13 +201,7 @@ def _remeasure(rig: Rig, job: Job, settings: RunSettings, prompt: Prompt | None)
     # searched gait's file is locked for the whole run by the caller (lock_outputs of the
     # maintenance's plans, cli/maintain.py); a raw-steps gait's is locked here.
     after, backup = store_velocity(
-        job.path,
-        job.gait,
-        velocity,
-        config.files.history_versions,
-        lambda _: online,
-        config,
-        lock=job.plan is None,
+        job.path, job.gait, velocity, config, lambda _: online, lock=job.plan is None
     )
     return Maintained(job, after, _change(job, after, config), None, backup)
 

@@ -19,7 +19,7 @@ from hsagait.adapt import Sample, Saved, fold, now, update_online
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, HsagaitError, RigError, TagNotVisible, check_whole
 from hsagait.evaluate import Measurement, evaluate, velocity_from
-from hsagait.fileio import HISTORY_VERSIONS, OutputLock, check_output_path
+from hsagait.fileio import OutputLock, check_output_path
 from hsagait.gait import (
     Gait,
     OnlineVelocity,
@@ -85,23 +85,21 @@ def store_velocity(
     path: Path,
     gait: Gait,
     velocity: Velocity,
-    keep: int = HISTORY_VERSIONS,
+    config: RobotConfig,
     estimate: Callable[[Gait], OnlineVelocity | None] | None = None,
-    config: RobotConfig | None = None,
     *,
     lock: bool = True,
 ) -> tuple[Gait, Path | None]:
     """Write ``velocity`` into the gait file at ``path`` (atomically), the previous version
-    kept in ``<folder>/.history/`` as the search does; return the new gait and that copy.
+    kept in ``<folder>/.history/`` as the search does (``files.history_versions`` copies);
+    return the new gait and that copy.
 
-    With ``config``, a read-modify-write under the file's output lock (as the online
-    estimates are written; ``lock=False`` when the caller already holds it): the file is read
-    again, so that what another command wrote meanwhile is kept (its online estimate is the
-    one ``estimate`` continues), and nothing is stored (a GaitError) if the file no longer
-    holds ``gait``'s steps (re-learned meanwhile) or another run is writing it.
-    ``estimate(current)`` gives the online estimate to store (None: the file's stays)."""
-    if config is None:
-        return _store(path, gait, velocity, keep, estimate)
+    A read-modify-write under the file's output lock (as the online estimates are written;
+    ``lock=False`` when the caller already holds it): the file is read again, so that what
+    another command wrote meanwhile is kept (its online estimate is the one ``estimate``
+    continues), and nothing is stored (a GaitError) if the file no longer holds ``gait``'s
+    steps (re-learned meanwhile) or another run is writing it. ``estimate(current)`` gives
+    the online estimate to store (None: the file's stays)."""
     with OutputLock.acquire(path, f"{path}", GaitError) if lock else contextlib.nullcontext():
         current = gait
         if path.exists():
@@ -111,21 +109,11 @@ def store_velocity(
                     f"{path}: holds other steps than the gait that was measured (re-learned "
                     "meanwhile?); its velocity was not stored"
                 )
-        return _store(path, current, velocity, keep, estimate)
-
-
-def _store(
-    path: Path,
-    current: Gait,
-    velocity: Velocity,
-    keep: int,
-    estimate: Callable[[Gait], OnlineVelocity | None] | None,
-) -> tuple[Gait, Path | None]:
-    updated = current.with_(velocity=velocity)
-    online = estimate(current) if estimate is not None else None
-    if online is not None:
-        updated = updated.with_(online=online, ignored_online=None)
-    backup = save_with_backup(updated, path, keep)
+        updated = current.with_(velocity=velocity)
+        online = estimate(current) if estimate is not None else None
+        if online is not None:
+            updated = updated.with_(online=online, ignored_online=None)
+        backup = save_with_backup(updated, path, config.files.history_versions)
     return updated, backup
 
 
@@ -205,16 +193,10 @@ def measure_gaits(
         result = GaitMeasurement(path, gait, velocity, delay)
         record = online and gait.ignored_online is None
         if store:
-            half_life = config.adapt.half_life
-            fold_runs = partial(online_after_runs, runs=runs, half_life=half_life)
+            fold_runs = partial(online_after_runs, runs=runs, half_life=config.adapt.half_life)
             try:
                 stored, backup = store_velocity(
-                    path,
-                    gait,
-                    velocity,
-                    config.files.history_versions,
-                    fold_runs if record else None,
-                    config,
+                    path, gait, velocity, config, fold_runs if record else None
                 )
                 estimate = stored.online if record else None
                 result = GaitMeasurement(path, gait, velocity, delay, True, backup, None, estimate)

@@ -29,7 +29,7 @@ def test_measure_known_velocity(tmp_path: Path, config: RobotConfig):
     assert runs[1].start == runs[0].end
     assert rig.robot.applied[-1] == NEUTRAL
     before = path.read_bytes()
-    updated, kept = store_velocity(path, gait, velocity)
+    updated, kept = store_velocity(path, gait, velocity, config)
     assert kept is not None and kept.parent == tmp_path / ".history"
     assert kept.read_bytes() == before  # the previous version, as search keeps it
     again = load_gait(path, config)
