@@ -198,3 +198,125 @@ def test_the_cli_searches_with_the_model_by_default_and_paper_on_request(
         run("search", "-r", "forward", "--method", "tree"), r"--method: unknown method 'tree'"
     )
     assert set(METHODS) == {"model", "paper"}
+
+
+def test_a_hint_is_measured_right_after_the_start_gait(config) -> None:  # type: ignore[no-untyped-def]
+    """The hint is the only good gait (noiseless): it is the second evaluation, a hint equal
+    to the start gait is not measured twice, and the search keeps the hint."""
+    names = config.primitive_names
+    hint = {leg: ("extend", "contract") for leg in config.legs}
+    tried: list[dict] = []
+
+    def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
+        tried.append(dict(pairs))
+        return Scored(sum(1.0 for leg in pairs if pairs[leg] == hint[leg]))
+
+    start = neutral_pairs(config)
+    result = model_search(
+        reward, names, start, config.legs, budget=60, seed=0, hints=(start, hint, hint)
+    )
+    assert tried[0] == start and tried[1] == hint and tried[2] != hint
+    assert result.pairs == hint and result.reward == 4.0
+    tried.clear()
+    model_search(reward, names, start, config.legs, budget=3, seed=0)
+    assert hint not in tried  # without the hint, three evaluations do not stumble on it
+
+
+@pytest.mark.parametrize("interrupt_at", [1, 2, 120])
+def test_a_hinted_search_interrupted_then_resumed_equals_uninterrupted(
+    tmp_path: Path,
+    config,
+    interrupt_at: int,  # type: ignore[no-untyped-def]
+) -> None:
+    hint = {leg: ("tilt_front", "extend") for leg in config.legs}
+    method = MethodSettings(MODEL, seed=1, budget=150, hints=(hint,))
+    reference = run_search(transition_rig(), make_plan(tmp_path / "ref", config, method))
+    plan = make_plan(tmp_path / "cut", config, method)
+    with pytest.raises(KeyboardInterrupt):
+        run_search(transition_rig(interrupt_at=interrupt_at), plan)
+    log = read_log(plan.log)
+    assert log.header.hints == (hint,)
+    resumed = SearchPlan.from_log(log)
+    assert resumed.method == method
+    outcome = run_search(transition_rig(), resumed, resume=log)
+    assert outcome.result.pairs == reference.result.pairs and outcome.replay_mismatches == 0
+    assert [e["gait"] for e in evaluations(plan.log)] == [
+        e["gait"] for e in evaluations(reference.log)
+    ]
+    assert evaluations(plan.log)[1]["gait"] == {k: list(v) for k, v in hint.items()}
+
+
+def _write_searched(path: Path, config, reward: str) -> dict:  # type: ignore[no-untyped-def]
+    from hsagait.gait import gait_from_pairs, save_gait
+
+    pairs = {leg: ("tilt_back", "extend") for leg in config.legs}
+    save_gait(gait_from_pairs(config, pairs, name=path.stem, reward=preset(reward).to_dict()), path)
+    return pairs
+
+
+def test_the_output_files_gait_is_the_default_hint(tmp_path: Path, config, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "gaits").mkdir()
+    pairs = _write_searched(tmp_path / "gaits" / "forward.yaml", config, "forward")
+    _write_searched(tmp_path / "gaits" / "left.yaml", config, "right")  # another reward's
+
+    def plan(**kw):  # type: ignore[no-untyped-def]
+        return new_plans(config, coef=None, settings=kw.pop("settings", RunSettings()), **kw)[0]
+
+    hinted = plan(reward="forward")
+    assert hinted.method.hints == (pairs,) and hinted.hint_source == "gaits/forward.yaml"
+    assert plan(reward="forward", use_hint=False).method.hints == ()
+    assert plan(reward="forward", settings=RunSettings(method=PAPER)).method.hints == ()
+    assert plan(reward="left").method.hints == ()  # searched for another reward: no hint
+    assert plan(reward="backward").method.hints == ()  # no file
+    given = plan(reward="backward", hint=Path("gaits/left.yaml"))
+    assert given.method.hints == (pairs,) and given.hint_source == "gaits/left.yaml"
+    (tmp_path / "gaits" / "forward.yaml").write_text("legs: [oops\n")
+    assert plan(reward="forward").method.hints == ()  # unreadable: replaced, not a hint
+
+
+@pytest.mark.parametrize(
+    ("kw", "pattern"),
+    [
+        ({"hint": Path("gaits/raw.yaml")}, r"--hint gaits/raw.yaml: has 3 raw steps, not pri"),
+        ({"hint": Path("gaits/none.yaml")}, r"gaits/none.yaml"),
+        ({"hint": Path("gaits/forward.yaml"), "use_hint": False}, r"--hint and --no-hint contra"),
+        ({"hint": Path("gaits/forward.yaml"), "reward": "all"}, r"--reward all takes each preset"),
+        (
+            {"hint": Path("gaits/forward.yaml"), "settings": RunSettings(method=PAPER)},
+            r"--hint: the paper's method \(Algorithm 1\) starts from its start gait only",
+        ),
+    ],
+)  # fmt: skip
+def test_bad_hints_are_one_line_errors(
+    tmp_path: Path, config, monkeypatch, kw: dict, pattern: str
+) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "gaits").mkdir()
+    _write_searched(tmp_path / "gaits" / "forward.yaml", config, "forward")
+    (tmp_path / "gaits" / "raw.yaml").write_text("format: 1\nsteps: " + str([[0.5] * 16] * 3))
+    args = {"reward": "forward", "settings": RunSettings(), **kw}
+    with pytest.raises(HsagaitError) as info:
+        new_plans(config, coef=None, **args)
+    assert re.search(pattern, common.message(info.value)), common.message(info.value)
+
+
+def test_the_cli_says_which_gait_it_tries_first_and_a_resume_keeps_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "truth.yaml").write_text("sim: {pose: truth}\n")
+    args = ["--config", "truth.yaml", "search", "-r", "forward", *FAST, "--budget", "12"]
+    assert run(*args, "--log", "a.jsonl").exit_code == 0
+    result = run(*args, "--log", "b.jsonl")
+    assert result.exit_code == 0, result.output
+    assert "the model tries the gait of gaits/forward.yaml early" in result.stdout
+    assert json.loads(Path("b.jsonl").read_text().splitlines()[0])["hint_source"].endswith(
+        "gaits/forward.yaml"
+    )
+    unfinished = Path("b.jsonl").read_text().splitlines()[:4]
+    Path("b.jsonl").write_text("\n".join(unfinished) + "\n")
+    one_line_error(
+        run("--config", "truth.yaml", "search", "--resume", "b.jsonl", "--no-hint"),
+        r"--no-hint: the log b.jsonl was started with the hint .*gaits/forward.yaml; a resumed",
+    )

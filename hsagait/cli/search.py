@@ -167,13 +167,23 @@ def search_cmd(
     method: str | None = METHOD_OPTION,
     method_seed: int | None = METHOD_SEED_OPTION,
     budget: str | None = BUDGET_OPTION,
+    hint: Path | None = typer.Option(
+        None,
+        "--hint",
+        help="A searched gait the model tries early (default: the output file's gait, when it "
+        "was searched for the same reward).",
+    ),
+    no_hint: bool = typer.Option(
+        False, "--no-hint", help="Search from scratch: try no earlier gait first."
+    ),
     replace: bool = REPLACE_OPTION,
     robot: str | None = common.ROBOT_OPTION,
     seed: int | None = common.SEED_OPTION,
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
 ) -> None:
-    """Teach the robot a gait with Algorithm 1 (196 evaluations per round)."""
+    """Teach the robot a gait: the model search by default, Algorithm 1 with --method paper
+    (196 evaluations of robot time per round)."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     invocation = Invocation(common.state(ctx).config_path, robot, seed, realtime)
     settings = _settings(
@@ -192,6 +202,8 @@ def search_cmd(
             gaits_dir=gaits_dir,
             logs_dir=logs_dir,
             replace=replace,
+            hint=hint,
+            use_hint=not no_hint,
         )
         with common.view_session(view, config, "search") as shown:
             _run_plans(ctx, config, plans, invocation, shown)
@@ -209,6 +221,8 @@ def search_cmd(
         gaits_dir=gaits_dir,
         logs_dir=logs_dir,
         replace=replace,
+        hint=hint,
+        use_hint=not no_hint,
     )
     logged = resumed.log
     common.console.print(

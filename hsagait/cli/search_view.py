@@ -64,6 +64,13 @@ def heading(plan: SearchPlan) -> None:
         markup=False,
         soft_wrap=True,
     )
+    if plan.hint_source is not None:
+        common.console.print(
+            f"the model tries the gait of {plan.hint_source} early (one evaluation; "
+            "--no-hint searches from scratch)",
+            markup=False,
+            soft_wrap=True,
+        )
 
 
 class OwnLog:

@@ -100,6 +100,8 @@ class LogHeader:
     method: str = "paper"  # the search method (logs before methods existed: Algorithm 1)
     method_seed: int = 0
     budget: int | None = None  # evaluations, when given; else rounds x 196
+    hints: tuple[Pairs, ...] = ()  # gaits the model measured first (after the start gait)
+    hint_source: str | None = None  # the gait file they came from
 
     def path(self, logged: str) -> Path:
         """A path from the header: relative ones are taken from the folder the search started in.
@@ -138,6 +140,8 @@ class LogHeader:
             "method": self.method,
             "method_seed": self.method_seed,
             "budget": self.budget,
+            "hints": [pairs_to_json(h) for h in self.hints],
+            "hint_source": self.hint_source,
         }
 
     @classmethod
@@ -165,6 +169,10 @@ class LogHeader:
                 method=str(data.get("method", "paper")),
                 method_seed=int(data.get("method_seed", 0)),
                 budget=None if data.get("budget") is None else int(data["budget"]),
+                hints=tuple(
+                    _pairs(h, f"{where}: header field 'hints'") for h in data.get("hints", [])
+                ),
+                hint_source=data.get("hint_source"),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise SearchError(f"{where}: header is incomplete or invalid ({exc!r})") from None

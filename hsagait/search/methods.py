@@ -9,6 +9,9 @@
   is refined one leg step at a time: each sweep tries the seven primitives for one step of
   one leg (the current one measured again, first) and keeps the best of that sweep, so
   a lucky measurement earlier in the search never sets a bar the robot cannot meet again.
+  ``hints`` (gaits that walked before: by default the gait already at the output path, when
+  it was searched for the same reward) are measured right after the start gait, as the
+  model's first trials: one evaluation each, inside the budget.
 
 Every method is a pure function of an ``evaluate(pairs)`` callable, as Algorithm 1 is: the
 log, the progress line, resume and the workspace pauses come from :mod:`hsagait.search.run`.
@@ -65,6 +68,7 @@ class MethodSettings:
     name: str = DEFAULT_METHOD
     seed: int = 0  # the model's random choices (a search replays exactly from its log)
     budget: int | None = None  # evaluations in all; None: rounds x Algorithm 1's per round
+    hints: tuple[Pairs, ...] = ()  # gaits the model measures first, after the start gait
 
     def check(self) -> None:
         if self.name not in METHODS:
@@ -81,6 +85,12 @@ class MethodSettings:
                     "evaluations each); give {rounds} instead, or {method} model",
                     fields=("budget", "rounds", "method"),
                 )
+        if self.hints and self.name == PAPER:
+            raise SearchError(
+                "{hint}: the paper's method (Algorithm 1) starts from its start gait only; "
+                "use {method} model, or refine the gait",
+                fields=("hint", "method"),
+            )
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise SearchError(
                 f"{{method_seed}}: value {self.seed!r} must be a whole number >= 0",
@@ -119,6 +129,7 @@ def run_method(
         budget=settings.evaluations(primitives, legs, rounds),
         seed=settings.seed,
         observer=observer,
+        hints=settings.hints,
     )
     if on_round is not None:
         on_round(RoundEvent(0, result.rounds[0]))
@@ -146,9 +157,11 @@ def model_search(
     budget: int,
     seed: int = 0,
     observer: Observer | None = None,
+    hints: Sequence[Mapping[str, Pair]] = (),
 ) -> SearchResult:
     """The model search (see the module docstring): ``budget`` evaluations in all, the start
-    gait first (a refinement's own gait; a new search's all-neutral gait costs one)."""
+    gait first (a refinement's own gait; a new search's all-neutral gait costs one), then
+    each of ``hints`` not yet queued."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -157,7 +170,12 @@ def model_search(
         sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=STARTUP, multivariate=True)
     study = optuna.create_study(direction="maximize", sampler=sampler)
     names = list(primitives)
-    study.enqueue_trial({f"{leg}{k}": start[leg][k] for leg in legs for k in (0, 1)})
+    queued: list[dict[str, str]] = []
+    for gait in (start, *hints):
+        params = {f"{leg}{k}": str(gait[leg][k]) for leg in legs for k in (0, 1)}
+        if params not in queued:
+            queued.append(params)
+            study.enqueue_trial(params)
     explore_until = max(1, round(EXPLORE_SHARE * budget))
     seen: dict[str, list[float]] = {}
     gaits: dict[str, Pairs] = {}

@@ -18,9 +18,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from hsagait.config import RobotConfig
-from hsagait.errors import GaitError, SearchError, check_whole
+from hsagait.errors import GaitError, HsagaitError, SearchError, check_whole
 from hsagait.fileio import check_output_path
-from hsagait.gait import Gait, Pair, check_step_delay, neutral_pairs
+from hsagait.gait import Gait, Pair, check_step_delay, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset, resolve_reward, reward_from_dict
 from hsagait.rig import RigIdentity
 from hsagait.search.log import (
@@ -31,7 +31,7 @@ from hsagait.search.log import (
     now_iso,
     read_log,
 )
-from hsagait.search.methods import DEFAULT_METHOD, MethodSettings
+from hsagait.search.methods import DEFAULT_METHOD, PAPER, MethodSettings
 
 Pairs = dict[str, Pair]
 Identify = Callable[[RobotConfig], RigIdentity]
@@ -139,6 +139,7 @@ class SearchPlan:
     replace: bool = False  # write the result even if the gait at ``out`` re-measured better
     log_unique: bool = False  # a default log name: take the next free one if it is taken
     created: tuple[Path, ...] = ()  # output folders made for this plan (to say so)
+    hint_source: str | None = None  # the gait file the method's hints came from
 
     def header(self, identity: RigIdentity, config: RobotConfig) -> LogHeader:
         return LogHeader(
@@ -165,6 +166,10 @@ class SearchPlan:
             method=self.method.name,
             method_seed=self.method.seed,
             budget=self.method.budget,
+            hints=self.method.hints,
+            hint_source=(
+                None if self.hint_source is None else str(Path(self.hint_source).absolute())
+            ),
         )
 
     @classmethod
@@ -187,8 +192,9 @@ class SearchPlan:
             source_gait=None if h.source_gait is None else str(h.path(h.source_gait)),
             measure_cycles=h.measure_cycles,
             measure_repeats=h.measure_repeats,
-            method=MethodSettings(h.method, h.method_seed, h.budget),
+            method=MethodSettings(h.method, h.method_seed, h.budget, h.hints),
             replace=replace,
+            hint_source=None if h.hint_source is None else str(h.path(h.hint_source)),
         )
 
     @property
@@ -264,13 +270,24 @@ def new_plans(
     gaits_dir: Path | None = None,
     logs_dir: Path | None = None,
     replace: bool = False,
+    hint: Path | None = None,
+    use_hint: bool = True,
 ) -> list[SearchPlan]:
     """One plan for a reward (preset and/or coefficients), six for ``reward='all'``.
 
     Missing output folders (the default ``gaits/`` and ``logs/`` too) are created as their
     paths are checked, after the settings and the reward; each plan's ``created`` lists those
-    it made, for the command to say so."""
+    it made, for the command to say so. The model method's hint (see :func:`hint_for`) is
+    ``hint``'s gait, else the output file's when it was searched for the same reward."""
     settings.check()
+    if hint is not None and not use_hint:
+        raise SearchError("{hint} and {no_hint} contradict: give one", fields=("hint", "no_hint"))
+    if hint is not None and reward == ALL_PRESETS:
+        raise SearchError(
+            "{reward} all takes each preset's hint from its own gait file (in {gaits_dir}); "
+            "drop {hint}",
+            fields=("reward", "gaits_dir", "hint"),
+        )
     if reward == ALL_PRESETS:
         if coef is not None:
             raise SearchError(
@@ -301,8 +318,57 @@ def new_plans(
             replace=replace,
             log_unique=log is None,
         )
+        found = hint_for(config, plan, hint) if use_hint else None
+        if found is not None:
+            hints, source = found
+            plan = replace_fields(
+                plan, method=replace_fields(plan.method, hints=hints), hint_source=str(source)
+            )
         plans.append(replace_fields(plan, created=made))
     return plans
+
+
+def hint_for(
+    config: RobotConfig, plan: SearchPlan, given: Path | None
+) -> tuple[tuple[Pairs, ...], Path] | None:
+    """The hints for ``plan``'s method and the file they come from, or None.
+
+    A gait that walked before is a better first guess than random ones, and costs one
+    evaluation to check (docs/search.md, "Hints"). ``given`` must be a searched gait for this
+    robot's legs (refused otherwise); without it, the gait already at the output path is
+    used when it was searched (primitive pairs) for the same reward and loads cleanly. The
+    paper's method takes none (Algorithm 1 exactly); a given hint is refused there.
+    """
+    if given is not None:
+        gait = load_gait(Path(given), config, online=False)
+        if not gait.searched or gait.legs is None:
+            raise SearchError(
+                f"{{hint}} {given}: has {len(gait.steps)} raw steps, not primitive pairs; a "
+                "hint is a searched gait (a 'legs' field)",
+                fields=("hint",),
+            )
+        if set(gait.legs) != set(plan.legs):
+            raise SearchError(
+                f"{{hint}} {given}: has legs {', '.join(sorted(gait.legs))}, this robot "
+                f"{', '.join(plan.legs)}",
+                fields=("hint",),
+            )
+        hints = (dict(gait.legs),)
+        replace_fields(plan.method, hints=hints).check()  # the paper's method refuses it
+        return hints, Path(given)
+    out = Path(plan.out)
+    if plan.method.name == PAPER or not out.is_file():
+        return None
+    try:
+        old = load_gait(out, config, online=False)
+        stored = None if old.reward is None else reward_from_dict(old.reward, str(out))
+    except HsagaitError:
+        return None  # the search replaces it (keeping it in .history/); no hint from it
+    if old.legs is None or stored is None or not stored.same_as(plan.reward):
+        return None
+    if set(old.legs) != set(plan.legs):
+        return None
+    return (dict(old.legs),), out
 
 
 def _label(
@@ -397,6 +463,8 @@ def resume_plan(
     gaits_dir: Path | None = None,
     logs_dir: Path | None = None,
     replace: bool = False,
+    hint: Path | None = None,
+    use_hint: bool = True,
 ) -> Resume:
     """The plan of an unfinished log, refusing anything that would change the search.
 
@@ -444,6 +512,14 @@ def resume_plan(
             f"{{log}} {log}: a resumed search appends to the log it resumes ({logged.path}); "
             "drop {log}",
             fields=("log",),
+        )
+    if hint is not None or not use_hint:
+        name = "hint" if hint is not None else "no_hint"
+        logged_hint = f"the hint {h.path(h.hint_source)}" if h.hint_source else "no hint"
+        raise SearchError(
+            f"{{{name}}}: the log {logged.path} was started with {logged_hint}; {KEPT} "
+            f"(drop {{{name}}})",
+            fields=(name,),
         )
     for name, given in (("gaits_dir", gaits_dir), ("logs_dir", logs_dir)):
         if given is not None:
