@@ -5,7 +5,12 @@ For each robot (simulator seed) and preset, each method's gait at Algorithm 1's 
 
 - ``paper``: Algorithm 1 from all-neutral (legs A-D); ``paper x2``: one refinement round more;
 - ``model``: the default method (hsagait.search.methods); ``model x2``: its budget doubled;
-- ``random``: the best of 196 uniformly random gaits (every leg a random pair of the 49).
+- ``random``: the best of 196 uniformly random gaits (every leg a random pair of the 49);
+- ``model+lib``: the model with the shipped library's gait (``gaits/<preset>.yaml``) as its
+  hint, as ``hsagait search`` runs in this repository (the output file's gait is the hint).
+  The library was searched on one simulated robot (its provenance seed): that robot is left
+  out of every row when ``model+lib`` is asked for, so no case is judged on the robot its
+  hint was found on.
 
 Each gait is re-measured as the mean reward of 5 consecutive evaluations on a freshly built
 robot (same seed) and reported as a fraction of the **best-known** gait for that robot and
@@ -21,7 +26,7 @@ the reference: a few minutes, for trying changes.
 that no reference search runs: with ``--methods model --method-seeds 0,1,2`` a method change
 is judged on 18 cases x 3 seeds in about two minutes (the method's own spread shows).
 
-    python benchmarks/search_quality.py [--robots 10] [--methods paper,model,random]
+    python benchmarks/search_quality.py [--robots 10] [--methods paper,model,random,model+lib]
         [--twice] [--harder] [--quick] [--jobs 2] [--json FILE]
         [--reference FILE] [--method-seeds 0,1,2]
 """
@@ -36,16 +41,19 @@ import statistics
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 from typing import Any
 
 from hsagait.config import RobotConfig, load_config
-from hsagait.gait import Pair, neutral_pairs
+from hsagait.gait import Pair, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset
 from hsagait.search import search
 from hsagait.search.methods import MODEL, PAPER, MethodSettings, run_method
 from hsagait.search.run import RigEvaluator
 
 ORDERS = ("ABCD", "DCBA", "BADC", "CDAB")
+LIBRARY = Path(__file__).resolve().parent.parent / "gaits"
+HINTED = f"{MODEL}+lib"  # the model with the library's gait as its hint
 QUICK_PRESETS = ("forward", "left", "turn-right")
 Pairs = dict[str, Pair]
 
@@ -83,16 +91,27 @@ def remeasure(config: RobotConfig, reward: Reward, pairs: Pairs, aged: float) ->
     return statistics.fmean(ev(pairs).reward for _ in range(5))
 
 
+def library_gait(config: RobotConfig, name: str) -> tuple[Pairs, int | None]:
+    """The shipped library's gait for preset ``name`` and the simulator seed it was searched on."""
+    gait = load_gait(LIBRARY / f"{name}.yaml", config, online=False)
+    if gait.legs is None:
+        raise SystemExit(f"{LIBRARY / name}.yaml: not a searched gait; it cannot be a hint")
+    seed = gait.provenance.get("seed")
+    return dict(gait.legs), None if seed is None else int(seed)
+
+
 def method_gait(
     config: RobotConfig, reward: Reward, method: str, rounds: int, aged: float, seed: int = 0
 ) -> Pairs:
     """The gait ``method`` finds in ``rounds`` x Algorithm 1's robot time, on a fresh robot
-    (``seed``: the method's own, ``--method-seed``)."""
+    (``seed``: the method's own, ``--method-seed``; ``model+lib``: the library's gait as the
+    model's hint)."""
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
+    hints = (library_gait(config, reward.name)[0],) if method == HINTED else ()
+    settings = MethodSettings(MODEL if method == HINTED else method, seed=seed, hints=hints)
     result = run_method(
-        MethodSettings(method, seed=seed), ev, config.primitive_names, neutral_pairs(config),
-        config.legs, rounds=rounds,
-    )  # fmt: skip
+        settings, ev, config.primitive_names, neutral_pairs(config), config.legs, rounds=rounds
+    )
     return result.pairs
 
 
@@ -201,9 +220,17 @@ def fraction(value: float, best: float) -> float | None:
     return value / best if best > 0 else None
 
 
+def cell(fractions: list[float], width: int) -> str:
+    """A table cell: the median and the worst fraction (n/a without any)."""
+    if not fractions:
+        return f"{'n/a':>{width + 7}}"
+    return f"{statistics.median(fractions):>{width}.3f}{min(fractions):>7.3f}"
+
+
 def report(rows: list[dict[str, Any]], methods: list[str]) -> None:
     presets = [p for p in PRESETS if any(r["preset"] == p for r in rows)]
-    header = f"{'preset':<11}" + "".join(f"{m + ' med':>13}{'worst':>7}" for m in methods)
+    width = {m: max(13, len(m) + 6) for m in methods}  # column of "<method> med"
+    header = f"{'preset':<11}" + "".join(f"{m + ' med':>{width[m]}}{'worst':>7}" for m in methods)
     print(header + f"{'best-known':>12}")
     overall: dict[str, list[float]] = {m: [] for m in methods}
     for p in presets:
@@ -212,12 +239,11 @@ def report(rows: list[dict[str, Any]], methods: list[str]) -> None:
         for m in methods:
             fr = [f for r in mine if (f := fraction(r["measured"][m], r["best"])) is not None]
             overall[m] += fr
-            line += f"{statistics.median(fr):>13.3f}{min(fr):>7.3f}" if fr else f"{'n/a':>20}"
+            line += cell(fr, width[m])
         print(line + f"{statistics.median(r['best'] for r in mine):>12.4f}")
     line = f"{'all':<11}"
     for m in methods:
-        fr = overall[m]
-        line += f"{statistics.median(fr):>13.3f}{min(fr):>7.3f}" if fr else f"{'n/a':>20}"
+        line += cell(overall[m], width[m])
     print(line + f"   ({len(rows)} cases)")
     wins: dict[str, int] = {}
     for r in rows:
@@ -273,8 +299,13 @@ def main() -> None:
     for p in presets:
         preset(p)  # refuse unknown names before any work
     for m in methods:
-        if m != "random":
+        if m not in ("random", HINTED):
             MethodSettings(m).check()
+    if HINTED in methods:
+        own = {library_gait(load_config(search_cwd=False), p)[1] for p in presets} - {None}
+        if set(seeds) & own:
+            print(f"{HINTED}: the library was searched on robot(s) {sorted(own)}: left out")
+            seeds = [s for s in seeds if s not in own]
     method_seeds = [int(s) for s in args.method_seeds.split(",")]
     known = recorded_best(args.reference, args.harder) if args.reference else None
     if known is not None:

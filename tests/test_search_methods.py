@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import re
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -15,7 +16,7 @@ from hsagait.factory import rig_identity
 from hsagait.gait import neutral_pairs
 from hsagait.reward import preset
 from hsagait.search import SearchPlan, run_search
-from hsagait.search.log import read_log
+from hsagait.search.log import LogHeader, read_log
 from hsagait.search.methods import METHODS, MODEL, PAPER, MethodSettings, model_search
 from hsagait.search.plan import RunSettings, new_plans, parse_budget, resume_plan
 from tests.search_fakes import header_only_log, transition_rig
@@ -82,6 +83,59 @@ def test_one_lucky_measurement_does_not_decide(config) -> None:  # type: ignore[
     result = model_search(reward, names, dict(lucky), config.legs, budget=30, seed=3)
     assert len(draws) >= 2  # measured again
     assert result.pairs != lucky and result.reward == 1.0
+
+
+def _lucky_sweep(config, confirm: bool, steady: bool):  # type: ignore[no-untyped-def]
+    """A model search from all-neutral over a flat reward (0) where one gait, leg A's first
+    step changed to the fourth primitive, scores 1 at first and then 1 (``steady``) or -10:
+    the first sweep (leg A, step 0) finds it, the confirmation measures it again."""
+    names = config.primitive_names
+    start = neutral_pairs(config)
+    lucky = {**start, "A": (names[3], start["A"][1])}
+    tried: list[dict] = []  # type: ignore[type-arg]
+
+    def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
+        tried.append(dict(pairs))
+        first = sum(1 for t in tried if t == lucky) == 1
+        return Scored(1.0 if pairs == lucky and (first or steady) else -10.0 * (pairs == lucky))
+
+    # 10 explored (the start gait first: the best, as nothing random beats it), then A step
+    # 0's sweep (evaluations 10-16), the confirmation (17), two more
+    result = model_search(
+        reward, names, start, config.legs, budget=20, seed=0, confirm=confirm
+    )  # fmt: skip
+    return result, tried, start, lucky
+
+
+def test_a_sweeps_winner_is_measured_again_before_it_replaces_the_current_choice(config) -> None:  # type: ignore[no-untyped-def]
+    result, tried, start, lucky = _lucky_sweep(config, confirm=True, steady=False)
+    assert tried[0] == tried[10] == start and tried[17] == lucky  # its winner, measured again
+    assert sum(t == lucky for t in tried) == 2
+    assert result.pairs["A"] == start["A"]  # its mean (-4.5) lost to the current one's (0)
+    steady, tried, _, lucky = _lucky_sweep(config, confirm=True, steady=True)
+    assert tried[17] == lucky and steady.pairs["A"] == lucky["A"]  # a real gain is taken
+
+
+def test_without_confirmation_one_lucky_sweep_measurement_decides(config) -> None:  # type: ignore[no-untyped-def]
+    """The rule of the logs written before the confirmation (their header has no 'confirm'),
+    kept so that such a log resumes as it started."""
+    result, tried, _, lucky = _lucky_sweep(config, confirm=False, steady=False)
+    # taken on its one lucky score; measured next as the current gait of step 1's sweep
+    assert tried[17] == lucky and result.pairs["A"][0] == lucky["A"][0]
+
+
+def test_the_log_header_records_the_confirmation_and_old_logs_read_without_it(
+    tmp_path: Path,
+    config,  # type: ignore[no-untyped-def]
+) -> None:
+    plan = make_plan(tmp_path, config, MethodSettings(MODEL))
+    data = plan.header(rig_identity(config), config).to_json()
+    assert data["confirm"] is True
+    assert LogHeader.from_json(data, "log").confirm is True
+    old = LogHeader.from_json({k: v for k, v in data.items() if k != "confirm"}, "log")
+    assert old.confirm is False
+    log = SimpleNamespace(header=old, path=tmp_path / "old.jsonl")
+    assert SearchPlan.from_log(log).method.confirm is False  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("budget", [99, 100, 155, 196])

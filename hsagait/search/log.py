@@ -102,6 +102,8 @@ class LogHeader:
     budget: int | None = None  # evaluations, when given; else rounds x 196
     hints: tuple[Pairs, ...] = ()  # gaits the model measured first (after the start gait)
     hint_source: str | None = None  # the gait file they came from
+    # The model confirms a refinement sweep's winner (a log without the field predates it)
+    confirm: bool = True
 
     def path(self, logged: str) -> Path:
         """A path from the header: relative ones are taken from the folder the search started in.
@@ -142,6 +144,7 @@ class LogHeader:
             "budget": self.budget,
             "hints": [pairs_to_json(h) for h in self.hints],
             "hint_source": self.hint_source,
+            "confirm": self.confirm,
         }
 
     @classmethod
@@ -173,6 +176,7 @@ class LogHeader:
                     _pairs(h, f"{where}: header field 'hints'") for h in data.get("hints", [])
                 ),
                 hint_source=data.get("hint_source"),
+                confirm=bool(data.get("confirm", False)),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise SearchError(f"{where}: header is incomplete or invalid ({exc!r})") from None

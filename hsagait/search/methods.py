@@ -7,8 +7,9 @@
   tree-structured Parzen estimator over the eight categorical choices, two steps per leg,
   seeded so that a search replays exactly) for half the budget; then the best gait by mean
   is refined one leg step at a time: each sweep tries the seven primitives for one step of
-  one leg (the current one measured again, first) and keeps the best of that sweep, so
-  a lucky measurement earlier in the search never sets a bar the robot cannot meet again.
+  one leg (the current one measured again, first); the sweep's best is measured once more
+  and replaces the current choice only if its mean beats the current gait's. So a lucky
+  measurement neither sets a bar the robot cannot meet again nor moves the gait.
   ``hints`` (gaits that walked before: by default the gait already at the output path, when
   it was searched for the same reward) are measured right after the start gait, as the
   model's first trials: one evaluation each, inside the budget.
@@ -69,6 +70,7 @@ class MethodSettings:
     seed: int = 0  # the model's random choices (a search replays exactly from its log)
     budget: int | None = None  # evaluations in all; None: rounds x Algorithm 1's per round
     hints: tuple[Pairs, ...] = ()  # gaits the model measures first, after the start gait
+    confirm: bool = True  # a refinement sweep's winner is measured again before it is taken
 
     def check(self) -> None:
         if self.name not in METHODS:
@@ -130,6 +132,7 @@ def run_method(
         seed=settings.seed,
         observer=observer,
         hints=settings.hints,
+        confirm=settings.confirm,
     )
     if on_round is not None:
         on_round(RoundEvent(0, result.rounds[0]))
@@ -158,10 +161,12 @@ def model_search(
     seed: int = 0,
     observer: Observer | None = None,
     hints: Sequence[Mapping[str, Pair]] = (),
+    confirm: bool = True,
 ) -> SearchResult:
     """The model search (see the module docstring): ``budget`` evaluations in all, the start
     gait first (a refinement's own gait; a new search's all-neutral gait costs one), then
-    each of ``hints`` not yet queued."""
+    each of ``hints`` not yet queued. ``confirm``: a sweep's winner is measured again before
+    it replaces the current choice (False: the logs of hsagait before that rule)."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -233,6 +238,18 @@ def model_search(
     # primitives (the current one measured again, first) and keep the best of the sweep,
     # in a new leg order each sweep, until the budget is spent.
     current = {leg: [str(a), str(b)] for leg, (a, b) in best.pairs.items()}
+
+    def with_choice(leg: str, step: int, name: str) -> Pairs:
+        """The current gait with ``leg``'s ``step`` set to primitive ``name``."""
+        gait = {lg: (v[0], v[1]) for lg, v in current.items()}
+        pair = list(gait[leg])
+        pair[step] = name
+        gait[leg] = (pair[0], pair[1])
+        return gait
+
+    def mean(gait: Pairs) -> float:
+        return statistics.fmean(seen[_key(gait)])
+
     sweep = 0
     while count[0] < budget:
         for leg in REFINE_ORDERS[sweep % len(REFINE_ORDERS)](list(legs)):
@@ -244,14 +261,21 @@ def model_search(
                 for name in [here, *(n for n in names if n != here)]:
                     if count[0] >= budget:
                         break
-                    trial_gait = {lg: (v[0], v[1]) for lg, v in current.items()}
-                    pair = list(trial_gait[leg])
-                    pair[step] = name
-                    trial_gait[leg] = (pair[0], pair[1])
+                    trial_gait = with_choice(leg, step, name)
                     reward = evaluate_and_report(trial_gait, REFINE, leg, trial_gait[leg])
                     tried.append((reward, name))
-                if tried:
-                    current[leg][step] = max(tried)[1]
+                if not tried:
+                    continue
+                winner = max(tried)[1]
+                if confirm and winner != here and count[0] < budget:
+                    # One lucky measurement does not move the gait: the sweep's winner is
+                    # measured once more and replaces the current choice only if its mean
+                    # beats the current gait's (each over all its measurements so far).
+                    challenger = with_choice(leg, step, winner)
+                    evaluate_and_report(challenger, REFINE, leg, challenger[leg])
+                    if mean(challenger) <= mean(with_choice(leg, step, here)):
+                        winner = here
+                current[leg][step] = winner
         sweep += 1
     chosen = {leg: (v[0], v[1]) for leg, v in current.items()}
     return SearchResult(

@@ -205,7 +205,7 @@ class ResumeEvaluator:
         ev = self.logged[i]
         if ev.pairs != dict(pairs):
             raise SearchError(
-                f"log evaluation {i} tried {_pairs_text(ev.pairs)} but Algorithm 1 asks for "
+                f"log evaluation {i} tried {_pairs_text(ev.pairs)} but the search asks for "
                 f"{_pairs_text(pairs)}: the log does not belong to this search"
             )
         if self.restore:
