@@ -17,7 +17,15 @@ from hsagait.gait import neutral_pairs
 from hsagait.reward import preset
 from hsagait.search import SearchPlan, run_search
 from hsagait.search.log import LogHeader, read_log
-from hsagait.search.methods import METHODS, MODEL, PAPER, MethodSettings, model_search
+from hsagait.search.methods import (
+    CONFIRMED,
+    METHODS,
+    MODEL,
+    PAPER,
+    SINGLE,
+    MethodSettings,
+    model_search,
+)
 from hsagait.search.plan import RunSettings, new_plans, parse_budget, resume_plan
 from tests.search_fakes import header_only_log, transition_rig
 from tests.test_search_cli import FAST, one_line_error, run
@@ -85,7 +93,7 @@ def test_one_lucky_measurement_does_not_decide(config) -> None:  # type: ignore[
     assert result.pairs != lucky and result.reward == 1.0
 
 
-def _lucky_sweep(config, confirm: bool, steady: bool):  # type: ignore[no-untyped-def]
+def _lucky_sweep(config, sweep: str, steady: bool, budget: int = 20):  # type: ignore[no-untyped-def]
     """A model search from all-neutral over a flat reward (0) where one gait, leg A's first
     step changed to the fourth primitive, scores 1 at first and then 1 (``steady``) or -10:
     the first sweep (leg A, step 0) finds it, the confirmation measures it again."""
@@ -102,40 +110,54 @@ def _lucky_sweep(config, confirm: bool, steady: bool):  # type: ignore[no-untype
     # 10 explored (the start gait first: the best, as nothing random beats it), then A step
     # 0's sweep (evaluations 10-16), the confirmation (17), two more
     result = model_search(
-        reward, names, start, config.legs, budget=20, seed=0, confirm=confirm
+        reward, names, start, config.legs, budget=budget, seed=0, sweep=sweep
     )  # fmt: skip
     return result, tried, start, lucky
 
 
 def test_a_sweeps_winner_is_measured_again_before_it_replaces_the_current_choice(config) -> None:  # type: ignore[no-untyped-def]
-    result, tried, start, lucky = _lucky_sweep(config, confirm=True, steady=False)
+    result, tried, start, lucky = _lucky_sweep(config, CONFIRMED, steady=False)
     assert tried[0] == tried[10] == start and tried[17] == lucky  # its winner, measured again
     assert sum(t == lucky for t in tried) == 2
     assert result.pairs["A"] == start["A"]  # its mean (-4.5) lost to the current one's (0)
-    steady, tried, _, lucky = _lucky_sweep(config, confirm=True, steady=True)
+    steady, tried, _, lucky = _lucky_sweep(config, CONFIRMED, steady=True)
     assert tried[17] == lucky and steady.pairs["A"] == lucky["A"]  # a real gain is taken
 
 
 def test_without_confirmation_one_lucky_sweep_measurement_decides(config) -> None:  # type: ignore[no-untyped-def]
-    """The rule of the logs written before the confirmation (their header has no 'confirm'),
+    """The rule of the logs written before the confirmation (their header has no 'sweep'),
     kept so that such a log resumes as it started."""
-    result, tried, _, lucky = _lucky_sweep(config, confirm=False, steady=False)
+    result, tried, _, lucky = _lucky_sweep(config, SINGLE, steady=False)
     # taken on its one lucky score; measured next as the current gait of step 1's sweep
     assert tried[17] == lucky and result.pairs["A"][0] == lucky["A"][0]
 
 
-def test_the_log_header_records_the_confirmation_and_old_logs_read_without_it(
+def test_a_sweep_judges_a_gait_measured_before_by_its_mean(config) -> None:  # type: ignore[no-untyped-def]
+    """The flat reward of the lucky sweep, budget 130: after 65 explored, the first sweep over
+    the eight leg steps measures every neighbour of the start gait (7 x 8, and the lucky
+    gait's confirmation: 65-121); the second meets only gaits measured before, so it
+    measures just the current gait, once a step (122-129)."""
+    result, tried, start, _ = _lucky_sweep(config, CONFIRMED, steady=False, budget=130)
+    assert len(tried) == 130 and tried[122:] == [start] * 8 and result.pairs == start
+
+
+def test_the_log_header_records_the_sweep_rule_and_old_logs_read_without_it(
     tmp_path: Path,
     config,  # type: ignore[no-untyped-def]
 ) -> None:
     plan = make_plan(tmp_path, config, MethodSettings(MODEL))
     data = plan.header(rig_identity(config), config).to_json()
-    assert data["confirm"] is True
-    assert LogHeader.from_json(data, "log").confirm is True
-    old = LogHeader.from_json({k: v for k, v in data.items() if k != "confirm"}, "log")
-    assert old.confirm is False
+    assert data["sweep"] == CONFIRMED
+    assert LogHeader.from_json(data, "log").sweep == CONFIRMED
+    old = LogHeader.from_json({k: v for k, v in data.items() if k != "sweep"}, "log")
+    assert old.sweep == SINGLE
     log = SimpleNamespace(header=old, path=tmp_path / "old.jsonl")
-    assert SearchPlan.from_log(log).method.confirm is False  # type: ignore[arg-type]
+    assert SearchPlan.from_log(log).method.sweep == SINGLE  # type: ignore[arg-type]
+    with pytest.raises(SearchError) as bad:
+        LogHeader.from_json({**data, "sweep": "greedy"}, "logs/x.jsonl")
+    assert str(bad.value) == (
+        "logs/x.jsonl: header field 'sweep' is 'greedy'; allowed: confirmed, single"
+    )
 
 
 @pytest.mark.parametrize("budget", [99, 100, 155, 196])

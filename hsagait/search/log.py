@@ -25,6 +25,7 @@ from hsagait.gait import Pair, Velocity
 from hsagait.interfaces import Pose
 from hsagait.reward import Reward, reward_from_dict
 from hsagait.rig import RigIdentity
+from hsagait.search.methods import CONFIRMED, SINGLE, SWEEPS
 
 LOG_FORMAT = 1
 LOG_KIND = "hsagait-search-log"
@@ -102,8 +103,8 @@ class LogHeader:
     budget: int | None = None  # evaluations, when given; else rounds x 196
     hints: tuple[Pairs, ...] = ()  # gaits the model measured first (after the start gait)
     hint_source: str | None = None  # the gait file they came from
-    # The model confirms a refinement sweep's winner (a log without the field predates it)
-    confirm: bool = True
+    # The model's refinement sweep rule (methods.SWEEPS; a log without it predates the field)
+    sweep: str = CONFIRMED
 
     def path(self, logged: str) -> Path:
         """A path from the header: relative ones are taken from the folder the search started in.
@@ -144,7 +145,7 @@ class LogHeader:
             "budget": self.budget,
             "hints": [pairs_to_json(h) for h in self.hints],
             "hint_source": self.hint_source,
-            "confirm": self.confirm,
+            "sweep": self.sweep,
         }
 
     @classmethod
@@ -176,10 +177,18 @@ class LogHeader:
                     _pairs(h, f"{where}: header field 'hints'") for h in data.get("hints", [])
                 ),
                 hint_source=data.get("hint_source"),
-                confirm=bool(data.get("confirm", False)),
+                sweep=_sweep(data.get("sweep", SINGLE), where),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise SearchError(f"{where}: header is incomplete or invalid ({exc!r})") from None
+
+
+def _sweep(value: object, where: str) -> str:
+    if value not in SWEEPS:
+        raise SearchError(
+            f"{where}: header field 'sweep' is {value!r}; allowed: {', '.join(SWEEPS)}"
+        )
+    return str(value)
 
 
 @dataclass(frozen=True)

@@ -7,9 +7,10 @@
   tree-structured Parzen estimator over the eight categorical choices, two steps per leg,
   seeded so that a search replays exactly) for half the budget; then the best gait by mean
   is refined one leg step at a time: each sweep tries the seven primitives for one step of
-  one leg (the current one measured again, first); the sweep's best is measured once more
-  and replaces the current choice only if its mean beats the current gait's. So a lucky
-  measurement neither sets a bar the robot cannot meet again nor moves the gait.
+  one leg (the current one measured again, first; a candidate measured before is judged by
+  its mean, not measured again); the sweep's best is measured once more and replaces the
+  current choice only if its mean beats the current gait's. So a lucky measurement neither
+  sets a bar the robot cannot meet again nor moves the gait.
   ``hints`` (gaits that walked before: by default the gait already at the output path, when
   it was searched for the same reward) are measured right after the start gait, as the
   model's first trials: one evaluation each, inside the budget.
@@ -54,6 +55,8 @@ DEFAULT_METHOD = MODEL
 STARTUP = 20
 EXPLORE_SHARE = 0.5
 EXPLORE, REFINE = "explore", "refine"
+CONFIRMED, SINGLE = "confirmed", "single"  # refinement sweep rules (see model_search)
+SWEEPS = (CONFIRMED, SINGLE)
 REFINE_ORDERS = (  # the leg order of each refinement sweep, in turn
     lambda legs: legs,
     lambda legs: legs[::-1],
@@ -70,7 +73,7 @@ class MethodSettings:
     seed: int = 0  # the model's random choices (a search replays exactly from its log)
     budget: int | None = None  # evaluations in all; None: rounds x Algorithm 1's per round
     hints: tuple[Pairs, ...] = ()  # gaits the model measures first, after the start gait
-    confirm: bool = True  # a refinement sweep's winner is measured again before it is taken
+    sweep: str = "confirmed"  # the refinement's sweep rule (SWEEPS; "single": older logs)
 
     def check(self) -> None:
         if self.name not in METHODS:
@@ -132,7 +135,7 @@ def run_method(
         seed=settings.seed,
         observer=observer,
         hints=settings.hints,
-        confirm=settings.confirm,
+        sweep=settings.sweep,
     )
     if on_round is not None:
         on_round(RoundEvent(0, result.rounds[0]))
@@ -161,12 +164,13 @@ def model_search(
     seed: int = 0,
     observer: Observer | None = None,
     hints: Sequence[Mapping[str, Pair]] = (),
-    confirm: bool = True,
+    sweep: str = CONFIRMED,
 ) -> SearchResult:
     """The model search (see the module docstring): ``budget`` evaluations in all, the start
     gait first (a refinement's own gait; a new search's all-neutral gait costs one), then
-    each of ``hints`` not yet queued. ``confirm``: a sweep's winner is measured again before
-    it replaces the current choice (False: the logs of hsagait before that rule)."""
+    each of ``hints`` not yet queued. ``sweep``: the refinement's rule, ``confirmed`` (the
+    module docstring) or ``single`` (each candidate measured once, the largest taken: the
+    rule of the logs written before ``confirmed``, kept so that they resume as they began)."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -250,9 +254,10 @@ def model_search(
     def mean(gait: Pairs) -> float:
         return statistics.fmean(seen[_key(gait)])
 
-    sweep = 0
+    confirmed = sweep == CONFIRMED
+    sweeps = 0
     while count[0] < budget:
-        for leg in REFINE_ORDERS[sweep % len(REFINE_ORDERS)](list(legs)):
+        for leg in REFINE_ORDERS[sweeps % len(REFINE_ORDERS)](list(legs)):
             for step in (0, 1):
                 tried: list[tuple[float, str]] = []
                 # The current choice first: a sweep the budget cuts short then still holds
@@ -262,12 +267,17 @@ def model_search(
                     if count[0] >= budget:
                         break
                     trial_gait = with_choice(leg, step, name)
+                    if confirmed and name != here and _key(trial_gait) in seen:
+                        tried.append((mean(trial_gait), name))  # measured before: its mean
+                        continue
                     reward = evaluate_and_report(trial_gait, REFINE, leg, trial_gait[leg])
                     tried.append((reward, name))
                 if not tried:
                     continue
-                winner = max(tried)[1]
-                if confirm and winner != here and count[0] < budget:
+                # confirmed: a tie keeps the current choice (measured first); single: the
+                # older rule's max, ties to the later name
+                winner = max(tried, key=lambda t: t[0])[1] if confirmed else max(tried)[1]
+                if confirmed and winner != here and count[0] < budget:
                     # One lucky measurement does not move the gait: the sweep's winner is
                     # measured once more and replaces the current choice only if its mean
                     # beats the current gait's (each over all its measurements so far).
@@ -276,7 +286,7 @@ def model_search(
                     if mean(challenger) <= mean(with_choice(leg, step, here)):
                         winner = here
                 current[leg][step] = winner
-        sweep += 1
+        sweeps += 1
     chosen = {leg: (v[0], v[1]) for leg, v in current.items()}
     return SearchResult(
         (

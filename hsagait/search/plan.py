@@ -167,7 +167,7 @@ class SearchPlan:
             method_seed=self.method.seed,
             budget=self.method.budget,
             hints=self.method.hints,
-            confirm=self.method.confirm,
+            sweep=self.method.sweep,
             hint_source=(
                 None if self.hint_source is None else str(Path(self.hint_source).absolute())
             ),
@@ -193,7 +193,7 @@ class SearchPlan:
             source_gait=None if h.source_gait is None else str(h.path(h.source_gait)),
             measure_cycles=h.measure_cycles,
             measure_repeats=h.measure_repeats,
-            method=MethodSettings(h.method, h.method_seed, h.budget, h.hints, h.confirm),
+            method=MethodSettings(h.method, h.method_seed, h.budget, h.hints, h.sweep),
             replace=replace,
             hint_source=None if h.hint_source is None else str(h.path(h.hint_source)),
         )
