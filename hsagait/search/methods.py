@@ -239,8 +239,9 @@ def model_search(
             start_reward = reward
         study.tell(trial, reward)
     # 2. Refine: from the best gait by mean, sweep one leg's step at a time over the seven
-    # primitives (the current one measured again, first) and keep the best of the sweep,
-    # in a new leg order each sweep, until the budget is spent.
+    # primitives (the current one measured again, first; with the confirmed rule a gait
+    # measured before is judged by its mean) and keep the best of the sweep once a second
+    # measurement confirms it, in a new leg order each sweep, until the budget is spent.
     current = {leg: [str(a), str(b)] for leg, (a, b) in best.pairs.items()}
 
     def with_choice(leg: str, step: int, name: str) -> Pairs:
