@@ -1,7 +1,7 @@
 """Plausibility figures of the simulated HSABot against the paper's, for docs/simulator.md.
 
 Run: python benchmarks/sim_plausibility.py [--seeds N] [--quick] [--servo lag]
-(about 15 min for 10 robots on one core; --quick: 3 robots, 0.1 s steps only, no wear)
+(2-15 min for 10 robots on one core, by the machine; --quick: 3 robots, 0.1 s steps only, no wear)
 
 On the packaged default robot (noise 1, variation 0.2, ground-truth poses), for robots seeds
 0..N-1 and each step delay (0.1 s, the paper's speed runs, and 0.25 s, its usual one):
@@ -9,8 +9,9 @@ On the packaged default robot (noise 1, variation 0.2, ground-truth poses), for 
 1. the servo settings and what the servo does: a 72° move, unloaded and under load;
 2. the hand-crafted gait (gaits/handcrafted.yaml); Algorithm 1 forward and that gait after
    one refinement round (the paper's race); the six presets (Algorithm 1, one round, a fresh
-   robot each, as ``hsagait search --reward all``), with each turn's rotation at half a body
-   length against the translation of the centre;
+   robot each, as ``hsagait search --reward all --method paper``), with each turn's rotation
+   at half a body length against the translation of the centre; the turn presets again with
+   the default search method (from scratch, Algorithm 1's budget);
 3. wear: the same robots' gaits after 1 and 2 simulated hours (``rig.sim.age``);
 4. that the search is not handed a kinder problem: random gaits, and the spread of repeats.
 
@@ -36,6 +37,7 @@ from hsagait.factory import make_sim_rig
 from hsagait.gait import Gait, describe_pairs, gait_from_pairs, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, preset
 from hsagait.search import search
+from hsagait.search.methods import MethodSettings, run_method
 from hsagait.search.run import RigEvaluator
 from hsagait.sim import servo as servos
 from hsagait.trace.library import GAIT_AXES
@@ -83,7 +85,8 @@ def measure(
 
 
 def searched(config: RobotConfig, name: str, rounds: int, delay: float) -> list[Gait]:
-    """The gait after each round of Algorithm 1 (a fresh robot, as ``hsagait search``)."""
+    """The gait after each round of Algorithm 1 (a fresh robot, as ``hsagait search --method
+    paper``)."""
     reward = preset(name)
     cycles = config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
     evaluator = RigEvaluator(make_sim_rig(config), reward, cycles=cycles, step_delay=delay)
@@ -91,6 +94,38 @@ def searched(config: RobotConfig, name: str, rounds: int, delay: float) -> list[
         evaluator, config.primitive_names, neutral_pairs(config), config.legs, rounds=rounds
     )
     return [gait_from_pairs(config, r.pairs, name=name) for r in result.rounds]
+
+
+def searched_default(config: RobotConfig, name: str, delay: float) -> Gait:
+    """The gait the default method (docs/search.md, from scratch) finds at Algorithm 1's budget."""
+    reward = preset(name)
+    cycles = config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
+    evaluator = RigEvaluator(make_sim_rig(config), reward, cycles=cycles, step_delay=delay)
+    result = run_method(
+        MethodSettings(), evaluator, config.primitive_names, neutral_pairs(config), config.legs
+    )
+    return gait_from_pairs(config, result.pairs, name=name)
+
+
+def turn_method_section(configs: list[RobotConfig], r1: dict) -> None:
+    """The turn presets' purity with the default search method beside Algorithm 1's."""
+    n = len(configs)
+    print(
+        f"-- turns with the default search method ({MethodSettings().name}, 0.1 s steps) "
+        + "-" * 30
+    )
+    for k, name in enumerate(("turn-left", "turn-right")):
+        alg1 = [pair[k].turn_ratio for pair in r1["turn"]]
+        ms = [measure(c, searched_default(c, name, 0.1), 0.1) for c in configs]
+        ratios = [m.turn_ratio for m in ms]
+        print(
+            f"   {name}: rotation at 75 mm / translation per robot "
+            + " ".join(f"{r:.1f}" for r in ratios)
+            + f"; median {median(ratios):.1f}, >= 3 on {sum(r >= 3 for r in ratios)}/{n} "
+            f"(Algorithm 1: {median(alg1):.1f}, {sum(r >= 3 for r in alg1)}/{n}); "
+            f"median {median([abs(m.speed(2)) for m in ms]):.2f} °/s"
+        )
+    print()
 
 
 def median(values: Sequence[float]) -> float:
@@ -309,6 +344,7 @@ def main() -> None:
     results = {d: speed_section(configs, d, hand) for d in delays}
     print()
     speed_summary(results)
+    turn_method_section(configs, results[0.1])
     gaits0 = results[0.1]["gaits"]
     print("gaits found on seed 0 (0.1 s steps):")
     for name, gait in gaits0.items():
