@@ -84,26 +84,29 @@ def measure(
     return Measured(runs.mean(axis=0), runs.std(axis=0), len(gait.steps) * delay)
 
 
+def _evaluator(config: RobotConfig, name: str, delay: float) -> RigEvaluator:
+    """A fresh robot scoring preset ``name`` with the search's cycles, as ``hsagait search``."""
+    reward = preset(name)
+    cycles = config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
+    return RigEvaluator(make_sim_rig(config), reward, cycles=cycles, step_delay=delay)
+
+
 def searched(config: RobotConfig, name: str, rounds: int, delay: float) -> list[Gait]:
     """The gait after each round of Algorithm 1 (a fresh robot, as ``hsagait search --method
     paper``)."""
-    reward = preset(name)
-    cycles = config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
-    evaluator = RigEvaluator(make_sim_rig(config), reward, cycles=cycles, step_delay=delay)
     result = search(
-        evaluator, config.primitive_names, neutral_pairs(config), config.legs, rounds=rounds
-    )
+        _evaluator(config, name, delay), config.primitive_names, neutral_pairs(config),
+        config.legs, rounds=rounds,
+    )  # fmt: skip
     return [gait_from_pairs(config, r.pairs, name=name) for r in result.rounds]
 
 
 def searched_default(config: RobotConfig, name: str, delay: float) -> Gait:
     """The gait the default method (docs/search.md, from scratch) finds at Algorithm 1's budget."""
-    reward = preset(name)
-    cycles = config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
-    evaluator = RigEvaluator(make_sim_rig(config), reward, cycles=cycles, step_delay=delay)
     result = run_method(
-        MethodSettings(), evaluator, config.primitive_names, neutral_pairs(config), config.legs
-    )
+        MethodSettings(), _evaluator(config, name, delay), config.primitive_names,
+        neutral_pairs(config), config.legs,
+    )  # fmt: skip
     return gait_from_pairs(config, result.pairs, name=name)
 
 

@@ -73,7 +73,7 @@ class MethodSettings:
     seed: int = 0  # the model's random choices (a search replays exactly from its log)
     budget: int | None = None  # evaluations in all; None: rounds x Algorithm 1's per round
     hints: tuple[Pairs, ...] = ()  # gaits the model measures first, after the start gait
-    sweep: str = "confirmed"  # the refinement's sweep rule (SWEEPS; "single": older logs)
+    sweep: str = CONFIRMED  # the refinement's sweep rule (SWEEPS; SINGLE: older logs)
 
     def check(self) -> None:
         if self.name not in METHODS:
