@@ -25,10 +25,14 @@ the reference: a few minutes, for trying changes.
 ``--reference FILE``: the best-known rewards recorded in an earlier run's ``--json`` file, so
 that no reference search runs: with ``--methods model --method-seeds 0,1,2`` a method change
 is judged on 18 cases x 3 seeds in about two minutes (the method's own spread shows).
+``--audit FILE``: checks an earlier run's ``--json`` (no search): every gait it holds is
+measured again from ``AUDIT_SPOTS`` other places and headings on the table (5 evaluations
+each), to see how much the best-known, the best of many one-place measurements, owes to luck
+and to the patch of table at the centre; prints the fractions both ways.
 
     python benchmarks/search_quality.py [--robots 10] [--methods paper,model,random,model+lib]
         [--twice] [--harder] [--quick] [--jobs 2] [--json FILE]
-        [--reference FILE] [--method-seeds 0,1,2]
+        [--reference FILE] [--method-seeds 0,1,2] [--audit FILE]
 """
 
 from __future__ import annotations
@@ -55,6 +59,11 @@ ORDERS = ("ABCD", "DCBA", "BADC", "CDAB")
 LIBRARY = Path(__file__).resolve().parent.parent / "gaits"
 HINTED = f"{MODEL}+lib"  # the model with the library's gait as its hint
 QUICK_PRESETS = ("forward", "left", "turn-right")
+# --audit: four places 15 cm from the cage centre, each with its own heading
+AUDIT_SPOTS = tuple(
+    ((0.45 + 0.15 * math.cos(a), 0.15 * math.sin(a)), a + 1.0)
+    for a in (k * math.pi / 2 for k in range(4))
+)
 Pairs = dict[str, Pair]
 
 
@@ -85,9 +94,18 @@ def _cycles(config: RobotConfig, reward: Reward) -> int:
     return config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
 
 
-def remeasure(config: RobotConfig, reward: Reward, pairs: Pairs, aged: float) -> float:
-    """Mean reward of 5 consecutive evaluations on a fresh robot."""
+def remeasure(
+    config: RobotConfig,
+    reward: Reward,
+    pairs: Pairs,
+    aged: float,
+    spot: tuple[tuple[float, float], float] | None = None,
+) -> float:
+    """Mean reward of 5 consecutive evaluations on a fresh robot (set down at ``spot``, a
+    place and heading, instead of the cage centre, if given)."""
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
+    if spot is not None and ev.rig.sim is not None:
+        ev.rig.sim.place(*spot)
     return statistics.fmean(ev(pairs).reward for _ in range(5))
 
 
@@ -187,7 +205,7 @@ def one(job: Job) -> dict[str, Any]:
         "best_label": best_label,
         "best": measured[best_label],
         "best_without_model": old_best,
-        "gaits": {k: v for k, v in candidates.items() if not k.startswith("ref-")},
+        "gaits": candidates,
         "seconds": time.monotonic() - t0,
     }
 
@@ -263,6 +281,59 @@ def report(rows: list[dict[str, Any]], methods: list[str]) -> None:
         )
 
 
+def audit_row(row: dict[str, Any]) -> dict[str, Any]:
+    """Every gait of one recorded case measured again from each of ``AUDIT_SPOTS``."""
+    config = _config(int(row["seed"]), bool(row.get("harder", False)))
+    reward = preset(str(row["preset"]))
+    aged = 2.0 if row.get("harder") else 0.0
+    cache: dict[str, float] = {}
+    spots: dict[str, float] = {}
+    for label, pairs in row["gaits"].items():
+        key = json.dumps(pairs, sort_keys=True)
+        if key not in cache:
+            gait = {leg: (str(p[0]), str(p[1])) for leg, p in pairs.items()}
+            cache[key] = statistics.fmean(
+                remeasure(config, reward, gait, aged, spot) for spot in AUDIT_SPOTS
+            )
+        spots[label] = cache[key]
+    return {**row, "spots": spots}
+
+
+def audit(path: str, jobs: int) -> None:
+    """``--audit``: the recorded run's fractions against the best-known, and the same gaits
+    measured from other places (the best-known then chosen at the centre, valued elsewhere)."""
+    with open(path, encoding="utf-8") as handle:
+        rows = [r for r in json.load(handle) if r.get("best_label") in r.get("gaits", {})]
+    if not rows:
+        raise SystemExit(f"--audit {path}: no case records its gaits (run it again with --json)")
+    t0 = time.monotonic()
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        rows = list(pool.map(audit_row, rows))
+    methods = [m for m in rows[0]["gaits"] if not m.startswith("ref-")]
+    centre: dict[str, list[float]] = {m: [] for m in methods}
+    elsewhere: dict[str, list[float]] = {m: [] for m in methods}
+    luck = []
+    for r in rows:
+        chosen = r["spots"][r["best_label"]]
+        luck.append(r["best"] / chosen if chosen > 0 else math.nan)
+        for m in methods:
+            if (f := fraction(r["measured"][m], r["best"])) is not None:
+                centre[m].append(f)
+            if (f := fraction(r["spots"][m], chosen)) is not None:
+                elsewhere[m].append(f)
+    print(
+        f"{len(rows)} cases of {path}, every gait measured again from {len(AUDIT_SPOTS)} other "
+        f"places ({time.monotonic() - t0:.0f} s); median (worst) fraction of the best-known:"
+    )
+    for m in methods:
+        print(f"  {m:<14} centre {cell(centre[m], 6)}   other places {cell(elsewhere[m], 6)}")
+    finite = [v for v in luck if math.isfinite(v)]
+    print(
+        "the best-known's centre reward over its reward elsewhere: median "
+        f"{statistics.median(finite):.3f} (from {min(finite):.3f} to {max(finite):.3f})"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", type=int, default=10, help="seeds 0..N-1")
@@ -289,7 +360,16 @@ def main() -> None:
         default="0",
         help="method seeds (--method-seed), e.g. 0,1,2: every case once per seed, pooled",
     )
+    parser.add_argument(
+        "--audit",
+        type=str,
+        default=None,
+        help="an earlier run's --json file: measure its gaits again from other places (no search)",
+    )
     args = parser.parse_args()
+    if args.audit:
+        audit(args.audit, args.jobs)
+        return
     if args.quick:
         args.robots, args.presets = 3, ",".join(QUICK_PRESETS)
         args.orders, args.big_rounds = 2, 3

@@ -124,6 +124,17 @@ def test_a_sweeps_winner_is_measured_again_before_it_replaces_the_current_choice
     assert tried[17] == lucky and steady.pairs["A"] == lucky["A"]  # a real gain is taken
 
 
+def test_a_winner_the_budget_leaves_no_evaluation_to_confirm_is_not_taken(config) -> None:  # type: ignore[no-untyped-def]
+    """Budget 14: 7 explored, then the sweep of leg A's step 0 ends on the last evaluation, so
+    its winner (a real gain here) cannot be measured again and the current choice stays.
+    Budget 16 (8 explored, the sweep, one left): the confirmation measures it and it is taken."""
+    cut, tried, start, lucky = _lucky_sweep(config, CONFIRMED, steady=True, budget=14)
+    assert len(tried) == 14 and tried[7] == start and sum(t == lucky for t in tried) == 1
+    assert cut.pairs == start
+    room, tried, _, lucky = _lucky_sweep(config, CONFIRMED, steady=True, budget=16)
+    assert tried[15] == lucky and room.pairs["A"] == lucky["A"]
+
+
 def test_without_confirmation_one_lucky_sweep_measurement_decides(config) -> None:  # type: ignore[no-untyped-def]
     """The rule of the logs written before the confirmation (their header has no 'sweep'),
     kept so that such a log resumes as it started."""

@@ -9,8 +9,9 @@
   is refined one leg step at a time: each sweep tries the seven primitives for one step of
   one leg (the current one measured again, first; a candidate measured before is judged by
   its mean, not measured again); the sweep's best is measured once more and replaces the
-  current choice only if its mean beats the current gait's. So a lucky measurement neither
-  sets a bar the robot cannot meet again nor moves the gait.
+  current choice only if its mean beats the current gait's (with no evaluation left to
+  measure it again, the current choice stays). So a lucky measurement neither sets a bar
+  the robot cannot meet again nor moves the gait.
   ``hints`` (gaits that walked before: by default the gait already at the output path, when
   it was searched for the same reward) are measured right after the start gait, as the
   model's first trials: one evaluation each, inside the budget.
@@ -278,13 +279,16 @@ def model_search(
                 # confirmed: a tie keeps the current choice (measured first); single: the
                 # older rule's max, ties to the later name
                 winner = max(tried, key=lambda t: t[0])[1] if confirmed else max(tried)[1]
-                if confirmed and winner != here and count[0] < budget:
+                if confirmed and winner != here:
                     # One lucky measurement does not move the gait: the sweep's winner is
                     # measured once more and replaces the current choice only if its mean
-                    # beats the current gait's (each over all its measurements so far).
+                    # beats the current gait's (each over all its measurements so far). With
+                    # no evaluation left to confirm it, the current choice stays.
                     challenger = with_choice(leg, step, winner)
-                    evaluate_and_report(challenger, REFINE, leg, challenger[leg])
-                    if mean(challenger) <= mean(with_choice(leg, step, here)):
+                    if count[0] < budget:
+                        evaluate_and_report(challenger, REFINE, leg, challenger[leg])
+                    twice = len(seen[_key(challenger)]) >= 2
+                    if not twice or mean(challenger) <= mean(with_choice(leg, step, here)):
                         winner = here
                 current[leg][step] = winner
         sweeps += 1
