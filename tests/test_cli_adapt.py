@@ -107,6 +107,26 @@ def test_gaits_lists_the_velocity_in_use_and_marks_drift(
     assert "+0.0133" in row and "DRIFTED" not in row  # the measured 2 mm per cycle
 
 
+def test_gaits_in_a_narrow_terminal_splits_the_table_instead_of_hiding_the_drift(
+    tmp_path: Path, monkeypatch, config: RobotConfig
+):
+    """In 80 columns the nine columns do not fit: Rich would squeeze the text ones to "…"
+    (the drift verdict among them); the velocities and the status come as two tables."""
+    from hsagait.cli import common
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(common.console, "width", 80)
+    _drifted_library(tmp_path / "gaits", config)
+    result = run("gaits", "gaits")
+    assert result.exit_code == 0, result.output
+    assert "…" not in result.stdout
+    tables = [ln for ln in result.stdout.splitlines() if ln[:1] in "┏┃┡│└"]
+    assert tables and all(len(line) <= 80 for line in tables)
+    rows = [ln for ln in result.stdout.splitlines() if ln.startswith("│ forward")]
+    assert len(rows) == 2 and "+0.0093" in rows[0]
+    assert "online (30 cycles)" in rows[1] and "DRIFTED x -30 %" in rows[1]
+
+
 def test_a_corrupt_online_section_is_refused_with_the_way_out(fake, tmp_path: Path):
     gait = tmp_path / "gaits" / "forward.yaml"
     assert run("play", str(gait), "--cycles", "4").exit_code == 0

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import typer
+from rich.measure import Measurement
 from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
@@ -149,15 +150,21 @@ def gaits(
     if not rows:
         common.console.print(f"no gait files (*.yaml) in {folder}")
         return
-    common.console.print(
-        velocity_table(
-            f"gaits in {folder}",
-            rows,
-            config.body_length,
-            note="form",
-            extra=(("velocity", sources), ("drift", drifts)),
-        )
-    )
+    title = f"gaits in {folder}"
+    extra = (("form", [row[3] for row in rows]), ("velocity", sources), ("drift", drifts))
+    table = velocity_table(title, rows, config.body_length, extra=extra)
+    wide = common.console.options.update_width(10_000)
+    if Measurement.get(common.console, wide, table).maximum > common.console.width:
+        # Too wide for this terminal: Rich would squeeze the text columns to "…" (the drift
+        # verdict among them), so the velocities and the status go in two tables instead.
+        table = velocity_table(title, rows, config.body_length)
+        common.console.print(table)
+        table = Table()
+        for heading in ("gait", *(name for name, _ in extra)):
+            table.add_column(heading, no_wrap=heading == "gait")
+        for k, row in enumerate(rows):
+            table.add_row(row[0], *(cells[k] for _, cells in extra))
+    common.console.print(table)
     if drifted:
         common.console.print(
             f"drifted from the measured velocity: {', '.join(drifted)} (re-learn with "
