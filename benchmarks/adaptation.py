@@ -1,7 +1,8 @@
 """Online gait velocities on a wearing simulated robot: open loop, sessions, detection.
 
 Run: python benchmarks/adaptation.py [--gaits gaits] [--seed 0] [--hours 2] [--size 0.3]
-     [--repeats 3] [--ns 5] [--maintain-after 3] [--quick] [--tracker] [--markdown] [--write]
+     [--repeats 3] [--ns 5] [--maintain-after 3] [--pairs 10] [--quick] [--tracker]
+     [--markdown] [--write]
 
 Every run works on a copy of ``--gaits`` (the library's files are never changed) and places
 the robot at the N's first point facing along its first stroke, as benchmarks/trace.py does.
@@ -25,6 +26,11 @@ Poses are the simulator's truth (fast) unless ``--tracker`` (rendered camera + A
    (simulated s), corrective gaits, max cross-track error, the wear reached (mean servo
    hours) and the gaits flagged as drifted before it.
 
+4. **Pairs** (``--pairs K``, part of ``--only open``): on one robot aged ``--hours`` that goes
+   on wearing, K times in a row a closed-loop N (its readings update the online estimates)
+   and right after it the aimed open-loop N from those estimates: how the open loop's
+   figures spread over K draws of the same experiment, each with fresh estimates.
+
 ``--quick``: a 0.2 m N, one repeat, a session of 3 Ns with maintenance after N 2, and a
 refinement budget of 60 evaluations. Prints tables; ``--write`` also writes them into
 docs/adaptation.md ("## Measured figures").
@@ -38,6 +44,7 @@ import importlib.util
 import math
 import re
 import shutil
+import statistics
 import sys
 import tempfile
 import time
@@ -322,6 +329,52 @@ def session(
     return rows
 
 
+def pairs(
+    config: RobotConfig, source: Path, path: Polyline, hours: float, k: int, markdown: bool
+) -> list[str]:
+    """Part 4: ``k`` pairs of a closed-loop N and the aimed open-loop N right after it."""
+    folder = copy_library(source)
+    rows = []
+    crosses = []
+    with make_rig(config) as rig:
+        assert rig.sim is not None
+        rig.sim.age(hours)
+        for n in range(k):
+            wear = wear_hours(rig)
+            closed = run_trace(rig, path, load_library(folder, config, online=True), None)
+            online = frozen(load_library(folder, config, online=True))
+            opened = run_trace(rig, path, online, "aimed")
+            crosses.append(1000 * opened.summary.max_cross_track)
+            rows.append(
+                (
+                    str(n + 1),
+                    f"{wear:.2f}",
+                    f"{1000 * closed.summary.max_cross_track:.1f}",
+                    f"{crosses[-1]:.1f}",
+                    f"{1000 * opened.summary.rms_cross_track:.1f}",
+                    completed(opened),
+                )
+            )
+    header = (
+        "pair",
+        "wear h (start)",
+        "closed loop max xtrack mm",
+        "open loop (aimed, online) max xtrack mm",
+        "its RMS mm",
+        "completed",
+    )
+    within = sum(1 for c in crosses if c <= 60.0)
+    done = sum(1 for r in rows if r[-1] == "yes")
+    return [
+        f"### Pairs: a closed-loop N, then the aimed open loop from its estimates ({k} times, "
+        f"robot aged {hours:g} h and wearing on, seed {config.sim.seed})\n",
+        table(header, rows, markdown),
+        f"\nopen loop max cross-track: median {statistics.median(crosses):.1f} mm, "
+        f"from {min(crosses):.1f} to {max(crosses):.1f}; within 60 mm {within} of {k}, "
+        f"completed {done} of {k}\n",
+    ]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--gaits", type=Path, default=REPO / "gaits")
@@ -331,6 +384,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3, help="open-loop runs per plan")
     parser.add_argument("--ns", type=int, default=5, help="closed-loop Ns per session")
     parser.add_argument("--maintain-after", type=int, default=3)
+    parser.add_argument("--pairs", type=int, default=10, help="closed/open-loop pairs (part 4)")
     parser.add_argument("--budget", default=None, help="refinement budget (default: a round)")
     parser.add_argument("--quick", action="store_true", help="a smaller, shorter run")
     parser.add_argument("--tracker", action="store_true", help="poses through the tracker")
@@ -341,7 +395,7 @@ def main() -> None:
     )
     args = parser.parse_args()
     if args.quick:
-        args.size, args.repeats, args.ns, args.maintain_after = 0.2, 1, 3, 2
+        args.size, args.repeats, args.ns, args.maintain_after, args.pairs = 0.2, 1, 3, 2, 2
         args.budget = args.budget or "60"
     markdown = args.markdown or args.write
     config = load_config(search_cwd=False).with_robot("sim")
@@ -352,6 +406,8 @@ def main() -> None:
     out: list[str] = []
     if args.only in (None, "open"):
         out += open_loop_and_detection(config, args.gaits, path, args.hours, args.repeats, markdown)
+        if args.pairs > 0:
+            out += pairs(config, args.gaits, path, args.hours, args.pairs, markdown)
         print("\n".join(out), flush=True)
     if args.only in (None, "session"):
         settings = RunSettings(budget=args.budget)
