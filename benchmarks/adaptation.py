@@ -336,6 +336,7 @@ def pairs(
     folder = copy_library(source)
     rows = []
     crosses = []
+    done = 0
     with make_rig(config) as rig:
         assert rig.sim is not None
         rig.sim.age(hours)
@@ -345,6 +346,7 @@ def pairs(
             online = frozen(load_library(folder, config, online=True))
             opened = run_trace(rig, path, online, "aimed")
             crosses.append(1000 * opened.summary.max_cross_track)
+            done += opened.summary.stopped is None
             rows.append(
                 (
                     str(n + 1),
@@ -364,7 +366,6 @@ def pairs(
         "completed",
     )
     within = sum(1 for c in crosses if c <= 60.0)
-    done = sum(1 for r in rows if r[-1] == "yes")
     return [
         f"### Pairs: a closed-loop N, then the aimed open loop from its estimates ({k} times, "
         f"robot aged {hours:g} h and wearing on, seed {config.sim.seed})\n",

@@ -59,10 +59,9 @@ ORDERS = ("ABCD", "DCBA", "BADC", "CDAB")
 LIBRARY = Path(__file__).resolve().parent.parent / "gaits"
 HINTED = f"{MODEL}+lib"  # the model with the library's gait as its hint
 QUICK_PRESETS = ("forward", "left", "turn-right")
-# --audit: four places 15 cm from the cage centre, each with its own heading
+# --audit: four places 15 cm from the cage centre (offset x, y m; heading rad)
 AUDIT_SPOTS = tuple(
-    ((0.45 + 0.15 * math.cos(a), 0.15 * math.sin(a)), a + 1.0)
-    for a in (k * math.pi / 2 for k in range(4))
+    ((0.15 * math.cos(a), 0.15 * math.sin(a)), a + 1.0) for a in (k * math.pi / 2 for k in range(4))
 )
 Pairs = dict[str, Pair]
 
@@ -101,11 +100,13 @@ def remeasure(
     aged: float,
     spot: tuple[tuple[float, float], float] | None = None,
 ) -> float:
-    """Mean reward of 5 consecutive evaluations on a fresh robot (set down at ``spot``, a
-    place and heading, instead of the cage centre, if given)."""
+    """Mean reward of 5 consecutive evaluations on a fresh robot (set down at ``spot``, an
+    offset from the cage centre and a heading, instead of the centre, if given)."""
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
     if spot is not None and ev.rig.sim is not None:
-        ev.rig.sim.place(*spot)
+        (dx, dy), heading = spot
+        cx, cy = config.workspace.center
+        ev.rig.sim.place((cx + dx, cy + dy), heading)
     return statistics.fmean(ev(pairs).reward for _ in range(5))
 
 

@@ -16,27 +16,24 @@ from hsagait.evaluate import evaluate
 from hsagait.gait import check_step_delay, gait_files, load_gait
 from hsagait.interfaces import NEUTRAL
 
-Row = tuple[str, tuple[float, float, float] | None, float, str]
+Row = tuple[str, tuple[float, float, float] | None, float]
 
 
 def velocity_table(
     title: str,
     rows: list[Row],
     body_length: float,
-    note: str | None = None,
     extra: Sequence[tuple[str, list[str]]] = (),
 ) -> Table:
-    """Rows of (name, per-cycle (x m, y m, theta rad) or None, cycle time s, note); ``extra``
-    are more columns (a title, a cell per row)."""
+    """Rows of (name, per-cycle (x m, y m, theta rad) or None, cycle time s); ``extra`` are
+    more columns (a title, a cell per row)."""
     table = Table(title=title)
     table.add_column("gait", no_wrap=True)
     for col in ("x BL/cyc", "y BL/cyc", "θ rad/cyc", "x mm/s", "y mm/s"):
         table.add_column(col, justify="right", no_wrap=True)
-    if note:
-        table.add_column(note)
     for title, _ in extra:
         table.add_column(title)
-    for k, (name, velocity, cycle_time, text) in enumerate(rows):
+    for k, (name, velocity, cycle_time) in enumerate(rows):
         if velocity is None:
             cells = ["-"] * 5
         else:
@@ -48,7 +45,7 @@ def velocity_table(
                 f"{1000 * x / cycle_time:+.2f}",
                 f"{1000 * y / cycle_time:+.2f}",
             ]
-        table.add_row(name, *cells, *([text] if note else []), *(c[k] for _, c in extra))
+        table.add_row(name, *cells, *(c[k] for _, c in extra))
     return table
 
 
@@ -100,7 +97,7 @@ def play(
     common.console.print(
         velocity_table(
             f"{gait.name}: {cycles} cycles at {delay:g} s/step on {rig.label}",
-            [(gait.name, m.per_cycle, cycle_time, "")],
+            [(gait.name, m.per_cycle, cycle_time)],
             config.body_length,
         )
     )
@@ -117,6 +114,7 @@ def gaits(
     once it has enough cycles, else the measured one); drifted gaits are marked."""
     config = common.resolve_config(ctx)
     rows: list[Row] = []
+    forms: list[str] = []
     sources: list[str] = []
     drifts: list[str] = []
     problems = []
@@ -125,7 +123,8 @@ def gaits(
         try:
             gait = load_gait(path, config, online=not ignore_online)
         except GaitError as exc:  # list the others; name the broken file below the table
-            rows.append((path.stem, None, 1.0, "INVALID"))
+            rows.append((path.stem, None, 1.0))
+            forms.append("INVALID")
             sources.append("-")
             drifts.append("")
             problems.append(common.message(exc))
@@ -133,8 +132,8 @@ def gaits(
         v = gait.velocity
         use = in_use(gait, config.adapt)
         delay = (v.step_delay if v else None) or gait.step_delay or config.step_delay
-        form = "searched" if gait.searched else f"raw {len(gait.steps)}"
-        rows.append((path.stem, use.mean if use else None, len(gait.steps) * delay, form))
+        forms.append("searched" if gait.searched else f"raw {len(gait.steps)}")
+        rows.append((path.stem, use.mean if use else None, len(gait.steps) * delay))
         source = "-" if use is None else use.describe()
         steady = None if gait.online is None else gait.online.steady
         if gait.online is not None and not (use and use.online):
@@ -151,7 +150,7 @@ def gaits(
         common.console.print(f"no gait files (*.yaml) in {folder}")
         return
     title = f"gaits in {folder}"
-    extra = (("form", [row[3] for row in rows]), ("velocity", sources), ("drift", drifts))
+    extra = (("form", forms), ("velocity", sources), ("drift", drifts))
     table = velocity_table(title, rows, config.body_length, extra=extra)
     wide = common.console.options.update_width(10_000)
     if Measurement.get(common.console, wide, table).maximum > common.console.width:

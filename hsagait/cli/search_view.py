@@ -192,7 +192,7 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
         console.print(
             velocity_table(
                 f"re-measured velocity ({v.repeats} × {v.cycles} cycles at {delay:g} s/step)",
-                [(outcome.gait.name, v.mean, len(outcome.gait.steps) * delay, "mean")],
+                [(outcome.gait.name, v.mean, len(outcome.gait.steps) * delay)],
                 config.body_length,
             )
         )
