@@ -1,35 +1,35 @@
 format: 1
 name: backward
 legs:
-  A: [tilt_back, extend]
-  B: [neutral, contract]
-  C: [contract, neutral]
-  D: [tilt_front, neutral]
+  A: [tilt_back, tilt_back]
+  B: [extend, neutral]
+  C: [tilt_back, tilt_back]
+  D: [tilt_front, tilt_front]
 steps:
-- [1.0, 0.0, 0.0, 1.0, 0.5, 0.5, 0.5, 0.5, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
-- [1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
+- [1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
+- [1.0, 0.0, 0.0, 1.0, 0.5, 0.5, 0.5, 0.5, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0]
 - [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
 step_delay: 0.1
 reward:
   preset: backward
   coefficients: {a: -1.0, b: 0.0, c: 0.0, d: 0.0, e: -0.1, f: -0.1}
 velocity:
-  mean: [-0.0030342326704137245, -2.575320654775459e-05, 0.014652499308666531]
-  std: [0.00020797296080772923, 0.00020657881702207048, 0.0010788674912457095]
+  mean: [-0.004662015263519387, 0.00011081761529465836, 0.010289615980238837]
+  std: [0.00015855559715464583, 0.00015410729699510926, 0.0016340359879365694]
   cycles: 10
   repeats: 5
   step_delay: 0.1
 provenance:
   robot: sim
   seed: 0
-  date: '2026-12-16T16:50:53.308+00:00'
+  date: '2026-12-21T04:12:00.828+00:00'
   command: search
   source_gait: null
   evaluations: 588
   rounds: 3
   method: model
   cycles_per_evaluation: 3
-  search_reward: 0.018045830904942113
+  search_reward: 0.03041824957967228
   round_rewards:
-  - {before: 3.9630692454593175e-05, after: 0.018045830904942113}
-  log: gaits/logs/search-backward-20261216-164915-670.jsonl
+  - {before: 3.9630692454593175e-05, after: 0.03041824957967228}
+  log: gaits/logs/search-backward-20261221-041140-112.jsonl

@@ -2,34 +2,34 @@ format: 1
 name: left
 legs:
   A: [contract, tilt_left]
-  B: [tilt_right, contract]
-  C: [tilt_right, tilt_left]
+  B: [tilt_right, tilt_right]
+  C: [tilt_left, extend]
   D: [tilt_right, tilt_right]
 steps:
-- [0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0]
-- [0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
+- [0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
+- [0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0]
 - [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
 step_delay: 0.1
 reward:
   preset: left
   coefficients: {a: 0.0, b: 1.0, c: 0.0, d: -0.1, e: 0.0, f: -0.1}
 velocity:
-  mean: [0.00015581466733107204, 0.0023322959353114137, -0.0030488818211182878]
-  std: [5.4997823334914456e-05, 7.426669769024078e-05, 0.0009316379432116977]
+  mean: [0.0001741037276083462, 0.003356259960929682, -0.0008733419608237813]
+  std: [7.767991467910146e-05, 0.0002867807362672383, 0.0011073077684033473]
   cycles: 10
   repeats: 5
   step_delay: 0.1
 provenance:
   robot: sim
   seed: 0
-  date: '2026-12-16T16:51:40.022+00:00'
+  date: '2026-12-21T04:12:11.223+00:00'
   command: search
   source_gait: null
   evaluations: 588
   rounds: 3
   method: model
   cycles_per_evaluation: 3
-  search_reward: 0.01575569298154308
+  search_reward: 0.025914966259591762
   round_rewards:
-  - {before: -2.6099404096518395e-05, after: 0.01575569298154308}
-  log: gaits/logs/search-left-20261216-164915-671.jsonl
+  - {before: -2.6099404096518395e-05, after: 0.025914966259591762}
+  log: gaits/logs/search-left-20261221-041140-119.jsonl
