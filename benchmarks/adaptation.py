@@ -1,7 +1,7 @@
 """Online gait velocities on a wearing simulated robot: open loop, sessions, detection.
 
 Run: python benchmarks/adaptation.py [--gaits gaits] [--seed 0] [--hours 2] [--size 0.3]
-     [--repeats 3] [--ns 5] [--maintain-after 3] [--pairs 10] [--quick] [--tracker]
+     [--repeats 3] [--ns 5] [--maintain-after 3] [--pairs 30] [--quick] [--tracker]
      [--markdown] [--write]
 
 Every run works on a copy of ``--gaits`` (the library's files are never changed) and places
@@ -385,7 +385,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3, help="open-loop runs per plan")
     parser.add_argument("--ns", type=int, default=5, help="closed-loop Ns per session")
     parser.add_argument("--maintain-after", type=int, default=3)
-    parser.add_argument("--pairs", type=int, default=10, help="closed/open-loop pairs (part 4)")
+    parser.add_argument("--pairs", type=int, default=30, help="closed/open-loop pairs (part 4)")
     parser.add_argument("--budget", default=None, help="refinement budget (default: a round)")
     parser.add_argument("--quick", action="store_true", help="a smaller, shorter run")
     parser.add_argument("--tracker", action="store_true", help="poses through the tracker")

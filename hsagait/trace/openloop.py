@@ -39,7 +39,10 @@ from hsagait.trace.session import Observer, RowObserver, TraceResult, TraceSessi
 
 PLANS = ("primary", "model", "aimed")
 AIM_ITERATIONS = 3  # aim, turn, aim again from where the turn left the robot
-MAX_ARC_TURN = math.pi / 2  # rad: an arc turning more is split (a quarter circle at most)
+# rad: an arc turning more is split. 0.6 (34°) traced the worn robots' N best of 0.45, 0.5,
+# 0.6, 0.75 and pi/2 (docs/adaptation.md, 30 pairs on each of 4 robots): a shorter arc
+# bulges less but every split adds a turn, the least predictable move of the plan.
+MAX_ARC_TURN = 0.6
 MAX_ARCS = 40  # arcs per stroke at most
 PRIMARY_GAITS = ("forward", "backward", "turn-left", "turn-right")
 MODEL_GAITS = GAIT_NAMES  # the model plan may schedule any of the six

@@ -131,7 +131,8 @@ def test_aimed_plan_splits_a_stroke_its_tightly_turning_gait_cannot_do_in_one_ar
     tmp_path: Path, config: RobotConfig
 ):
     # Forward turns 0.03 rad per cycle at 2 mm: a circle of 67 mm radius, shorter across
-    # than the 0.25 m stroke. Quarter-circle arcs, each aimed anew, get there.
+    # than the 0.25 m stroke. Arcs of at most MAX_ARC_TURN (0.6 rad: 20 cycles, 40 mm),
+    # each aimed anew, get there.
     stored = {"forward": (0.002, 0.0, 0.03)}
     library = load_library(write_library(tmp_path, stored), config)
     cx, cy = config.workspace.center
@@ -142,5 +143,8 @@ def test_aimed_plan_splits_a_stroke_its_tightly_turning_gait_cannot_do_in_one_ar
     result = trace_open_loop(rig, path, library, plan="aimed")
     assert result.summary.final_error <= 0.01
     switches = sum(1 for a, b in zip(motion.played, motion.played[1:], strict=False) if a != b)
-    assert 2 <= switches <= 12  # a few arcs, each with its aiming turn
+    before = [None, *motion.played[:-1]]
+    arcs = sum(1 for a, b in zip(before, motion.played, strict=True) if b == "forward" != a)
+    assert 5 <= arcs <= 9  # 0.25 m in 40 mm arcs, each after its aiming turn
+    assert switches <= 2 * arcs + 1
     assert result.summary.max_cross_track <= 0.03
