@@ -12,6 +12,8 @@ import pytest
 from hsagait.adapt import fold
 from hsagait.config import RobotConfig
 from hsagait.gait import Velocity, gait_from_pairs, load_gait, save_gait
+from hsagait.search import run as search_run
+from hsagait.search.run import MEASURED_NOW, Comparison
 from tests.cli import one_line_error, run
 from tests.test_adapt import FORWARD, sample
 from tests.trace.fakerig import CLEAN, fake_command_rigs, write_library
@@ -188,20 +190,47 @@ def test_maintain_refines_and_remeasures_the_drifted_gaits(
     assert result.exit_code == 0, result.output
     assert "forward: refine (4 evaluations, then 2 x 2 cycles measured)" in result.stdout
     assert "turn-left: re-measure (raw steps: nothing to refine)" in result.stdout
-    # The refined forward gait moves nothing on the fake robot: worse than the old one walks
-    # now (its online estimate), so the old one stays, re-measured; the refined one is kept.
-    assert "forward: the refined gait scored worse than the old one walks now" in result.stdout
+    # On the fake robot the old forward gait moves nothing now, as the refined one: measured
+    # beside it, it is no better, so the refined gait replaces it (the old one to .history/).
+    assert "forward: re-learned" in result.stdout
     new = sorted(p.name.split(".")[0] for p in set(history.glob("*.yaml")) - kept)
-    assert new == ["forward", "forward", "turn-left"]  # the refined candidate, two previous
+    assert new == ["forward", "turn-left"]  # the previous versions
     for name in ("forward", "turn-left"):
         gait = load_gait(folder / f"{name}.yaml", config)
         assert gait.velocity is not None and gait.velocity.repeats == 2
         assert gait.online is not None and gait.online.steady is not None
-        assert gait.online.steady.cycles == 3  # started afresh from the re-measurement
-    assert load_gait(folder / "forward.yaml", config).provenance == {
-        "robot": "sim",
-        "evaluations": 196,
-    }
+    assert load_gait(folder / "forward.yaml", config).provenance["command"] == "refine"
+    turn = load_gait(folder / "turn-left.yaml", config).online
+    assert turn is not None and turn.steady is not None and turn.steady.cycles == 3  # afresh
     assert list((tmp_path / "logs").glob("refine-forward-*.jsonl"))
     again = run("maintain", "gaits")
     assert again.exit_code == 0 and "no gait in gaits has drifted" in again.stdout
+
+
+def test_maintain_keeps_an_old_gait_that_walks_better_than_its_refinement(
+    fake, tmp_path: Path, config: RobotConfig, monkeypatch: pytest.MonkeyPatch
+):
+    folder = tmp_path / "gaits"
+    _drifted_library(folder, config)
+    old = load_gait(folder / "forward.yaml", config)
+
+    def old_walks_better(plan, gait, evaluator):  # type: ignore[no-untyped-def]
+        return Comparison(old, 0.01, 0.0, MEASURED_NOW)  # as if measured beside the new one
+
+    monkeypatch.setattr(search_run, "compare_existing", old_walks_better)
+    result = run(
+        "maintain", "gaits", "--budget", "4", "--cycles", "1",
+        "--measure-cycles", "2", "--measure-repeats", "2", "--logs-dir", "logs",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert (
+        "forward: the refined gait scored worse than the old one (measured now, beside the new "
+        "one; kept as" in result.stdout
+    )
+    history = sorted(p.name.split(".")[0] for p in (folder / ".history").glob("*.yaml"))
+    assert history == ["forward", "forward"]  # the refined candidate, the previous version
+    gait = load_gait(folder / "forward.yaml", config)
+    assert gait.legs == old.legs and gait.provenance == {"robot": "sim", "evaluations": 196}
+    assert gait.velocity is not None and gait.velocity.repeats == 2  # re-measured
+    assert gait.online is not None and gait.online.steady is not None
+    assert gait.online.steady.cycles == 3  # started afresh from the re-measurement

@@ -162,34 +162,37 @@ def _search(*args: str) -> str:
 
 
 def test_a_worse_new_gait_does_not_replace_the_better_one(empty: Path, config) -> None:  # type: ignore[no-untyped-def]
-    _search()
+    _search()  # a whole search: the champion
     out = empty / "gaits" / "forward.yaml"
-    better = load_gait(out, config)
-    assert better.velocity is not None
-    x, y, th = better.velocity.mean
-    champion = better.with_(velocity=better.velocity.__class__((x + 0.01, y, th), None, 1))
-    save_gait(champion, out)
-    text = _search()
+    champion = load_gait(out, config)
+    # Three evaluations from scratch find a worse gait; the champion is measured again beside
+    # it (not judged by its stored velocity) and stays.
+    text = _search("--budget", "3", "--no-hint")
     assert "not replaced: the gait already in gaits/forward.yaml scores" in text
+    assert "(measured now, beside the new one, same reward)" in text
     assert "the better one stays active" in text and "--replace" in text
     assert load_gait(out, config) == champion
     candidate = re.search(r"New gait written to (\S+) ", text)
     assert candidate and Path(candidate.group(1)).parent == Path("gaits/.history")
-    assert load_gait(Path(candidate.group(1)), config).velocity != champion.velocity
+    assert load_gait(Path(candidate.group(1)), config).legs != champion.legs
     # --replace makes the new one active (the old one kept in .history/).
-    text = _search("--replace")
+    text = _search("--budget", "3", "--no-hint", "--replace")
     assert "gait written to gaits/forward.yaml" in text and "previous version kept" in text
     assert load_gait(out, config) != champion
 
 
 def test_a_better_new_gait_replaces_the_old_one(empty: Path, config) -> None:  # type: ignore[no-untyped-def]
-    _search()
+    _search("--budget", "3", "--no-hint")
     out = empty / "gaits" / "forward.yaml"
     old = load_gait(out, config)
     assert old.velocity is not None
+    # A stored velocity better than the gait walks does not save it: it is measured again.
     x, y, th = old.velocity.mean
-    save_gait(old.with_(velocity=old.velocity.__class__((x - 0.01, y, th), None, 1)), out)
-    assert "gait written to gaits/forward.yaml" in _search()
+    save_gait(old.with_(velocity=old.velocity.__class__((x + 0.01, y, th), None, 1)), out)
+    text = _search("--no-hint")
+    assert "gait written to gaits/forward.yaml (it scores" in text
+    assert "measured now, beside the new one)" in text
+    assert load_gait(out, config).legs != old.legs
 
 
 # --- items 27 and 28: interrupts follow one rule; the summary explains its terms -------------

@@ -139,7 +139,8 @@ def maintain_cmd(
             what = "re-learned"
             if done.kept and done.outcome is not None and done.outcome.kept is not None:
                 what = (
-                    "the refined gait scored worse than the old one walks now (kept as "
+                    "the refined gait scored worse than the old one "
+                    f"({done.outcome.kept.compared.basis}; kept as "
                     f"{done.outcome.kept.candidate}); the old one re-measured"
                 )
             common.console.print(

@@ -218,18 +218,24 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
             "did not reproduce their logged reward; the resumed part ran from a different "
             "simulator state"
         )
-    kept = outcome.kept
+    kept, compared = outcome.kept, outcome.compared
     if kept is not None:
         console.print(
             f"not replaced: the gait already in {outcome.out} scores {kept.existing_reward:+.4f} "
-            f"(its stored velocity, same reward), the new one {kept.new_reward:+.4f}; the "
+            f"({kept.compared.basis}, same reward), the new one {kept.new_reward:+.4f}; the "
             f"better one stays active. New gait written to {kept.candidate} (search again "
             "with --replace to make the new one active)",
             markup=False,
             soft_wrap=True,
         )
     else:
-        console.print(f"gait written to {outcome.out}", markup=False, soft_wrap=True)
+        against = (
+            ""
+            if compared is None
+            else f" (it scores {compared.new_reward:+.4f}, the gait it replaces "
+            f"{compared.existing_reward:+.4f}, {compared.basis})"
+        )
+        console.print(f"gait written to {outcome.out}{against}", markup=False, soft_wrap=True)
     if outcome.backup is not None:
         console.print(f"previous version kept as {outcome.backup}", markup=False, soft_wrap=True)
     console.print(f"search log: {outcome.log}", markup=False, soft_wrap=True)

@@ -241,6 +241,7 @@ class SearchOutcome:
     pauses: int
     round_rewards: list[tuple[float | None, float]] = field(default_factory=list)
     kept: KeptExisting | None = None  # the gait at ``out`` re-measured better and stayed
+    compared: Comparison | None = None  # the gait at ``out`` scored beside the new one
 
     @property
     def active(self) -> Gait:
@@ -249,40 +250,83 @@ class SearchOutcome:
 
 
 @dataclass(frozen=True)
-class KeptExisting:
-    """The gait already at the output path scores better (its stored velocity, same reward)
-    than the new gait's re-measured velocity, so it stays active; the new gait was written
-    to ``candidate`` in ``.history/``."""
+class Comparison:
+    """The gait already at the output path (same reward) scored beside the new one:
+    ``basis`` says how (``MEASURED_NOW``: played right after the new gait's final
+    measurement, the same runs; else the velocity commands use for it)."""
 
     existing: Gait
     existing_reward: float
     new_reward: float
+    basis: str
+
+    @property
+    def existing_better(self) -> bool:
+        return self.existing_reward > self.new_reward
+
+
+MEASURED_NOW = "measured now, beside the new one"
+IN_USE = "its stored velocity"
+
+
+@dataclass(frozen=True)
+class KeptExisting:
+    """The gait already at the output path scores better than the new gait (``compared``),
+    so it stays active; the new gait was written to ``candidate`` in ``.history/``."""
+
+    compared: Comparison
     candidate: Path
 
+    @property
+    def existing(self) -> Gait:
+        return self.compared.existing
 
-def _better_existing(plan: SearchPlan, gait: Gait, config: RobotConfig) -> KeptExisting | None:
-    """:class:`KeptExisting` if the gait file at ``plan.out`` should stay, else None (no file,
-    unreadable, another reward, no stored velocity, or not better). The old gait is judged
-    by the velocity commands use for it (its online estimate once it has enough cycles)."""
-    if gait.velocity is None or not plan.out.is_file():
+    @property
+    def existing_reward(self) -> float:
+        return self.compared.existing_reward
+
+    @property
+    def new_reward(self) -> float:
+        return self.compared.new_reward
+
+
+def _existing_gait(plan: SearchPlan, config: RobotConfig) -> Gait | None:
+    """The gait at ``plan.out`` if it was searched for the same reward (else None: no file,
+    unreadable, or another reward)."""
+    if not plan.out.is_file():
         return None
     try:
         old = load_gait(plan.out, config)
         stored = None if old.reward is None else reward_from_dict(old.reward, str(plan.out))
     except HsagaitError:
         return None
-    if stored is None or old.velocity is None or not stored.same_as(plan.reward):
+    if stored is None or not stored.same_as(plan.reward):
         return None
-    bl = config.body_length
-    # The old gait as it walks now: its online estimate once it has enough cycles (a worn
-    # robot's), else its stored velocity.
-    in_use_now = in_use(old, config.adapt)
-    old_mean = old.velocity.mean if in_use_now is None else in_use_now.mean
-    old_reward = plan.reward.of_velocity(old_mean, bl)
+    return old
+
+
+def compare_existing(plan: SearchPlan, gait: Gait, evaluator: RigEvaluator) -> Comparison | None:
+    """The gait already at ``plan.out`` (same reward) scored beside the new ``gait``.
+
+    A searched gait at the plan's step delay is measured now, as the new one just was (the
+    same cycles and runs), so that both are judged on the robot as it is, at the same place
+    and wear: a stored velocity, or an online estimate, was measured elsewhere and earlier,
+    and a noisy new measurement would replace a better gait as often as not. Any other gait
+    is judged by the velocity commands use for it (its online estimate once it has enough
+    cycles, else its stored velocity); with neither, there is nothing to compare (None)."""
+    old = _existing_gait(plan, evaluator.config)
+    if old is None or gait.velocity is None:
+        return None
+    bl = evaluator.config.body_length
     new_reward = plan.reward.of_velocity(gait.velocity.mean, bl)
-    if new_reward >= old_reward:
+    if old.legs is not None and old.step_delay in (None, plan.step_delay):
+        velocity, _ = measure_runs(evaluator, old.legs, plan.measure_cycles, plan.measure_repeats)
+        return Comparison(old, plan.reward.of_velocity(velocity.mean, bl), new_reward, MEASURED_NOW)
+    now = in_use(old, evaluator.config.adapt)
+    if now is None:
         return None
-    return KeptExisting(old, old_reward, new_reward, history_path(plan.out, "new"))
+    basis = "its online estimate" if now.online else IN_USE
+    return Comparison(old, plan.reward.of_velocity(now.mean, bl), new_reward, basis)
 
 
 def lock_outputs(plans: Sequence[SearchPlan]) -> contextlib.AbstractContextManager[object]:
@@ -325,11 +369,11 @@ def run_search(
 
     ``on_log`` hears the log this run writes to as soon as it is open (a default name may
     have got a suffix). The gait file is replaced unless it holds a gait searched for the
-    same reward whose stored velocity scores better than the new one's and the plan does
-    not ``replace``: then it stays, and the new gait goes to ``.history/`` (see
-    :class:`KeptExisting`). On any exit other than success the robot is sent to neutral
-    and an ``interrupted`` record closes the log; the exception propagates for the caller
-    to report.
+    same reward that scores better than the new one, measured beside it
+    (:func:`compare_existing`), and the plan does not ``replace``: then it stays, and the
+    new gait goes to ``.history/`` (see :class:`KeptExisting`). On any exit other than
+    success the robot is sent to neutral and an ``interrupted`` record closes the log; the
+    exception propagates for the caller to report.
     """
     check_output_folder(plan.out)
     if resume is None:
@@ -448,7 +492,12 @@ def run_search(
             },
         )
         keep = rig.config.files.history_versions
-        kept = None if plan.replace else _better_existing(plan, gait, rig.config)
+        compared = None if plan.replace else compare_existing(plan, gait, live)
+        if compared is not None and compared.basis == MEASURED_NOW:
+            rig.robot.apply(NEUTRAL)
+        kept = None
+        if compared is not None and compared.existing_better:
+            kept = KeptExisting(compared, history_path(plan.out, "new"))
         backup = None
         if kept is None:
             backup = save_with_backup(gait, plan.out, keep)
@@ -501,6 +550,7 @@ def run_search(
         pauses=live.pauses,
         round_rewards=round_rewards,
         kept=kept,
+        compared=compared,
     )
 
 
