@@ -313,10 +313,11 @@ def compare_existing(plan: SearchPlan, gait: Gait, evaluator: RigEvaluator) -> C
     and wear: a stored velocity, or an online estimate, was measured elsewhere and earlier,
     and a noisy new measurement would replace a better gait as often as not. Any other gait
     is judged by the velocity commands use for it (its online estimate once it has enough
-    cycles, else its stored velocity); with neither, there is nothing to compare (None)."""
+    cycles, else its stored velocity); with neither, or when the file holds the very gait the
+    search found, there is nothing to compare (None)."""
     old = _existing_gait(plan, evaluator.config)
-    if old is None or gait.velocity is None:
-        return None
+    if old is None or gait.velocity is None or old.same_motion(gait):
+        return None  # nothing to compare (the same gait: the new measurement stands)
     bl = evaluator.config.body_length
     new_reward = plan.reward.of_velocity(gait.velocity.mean, bl)
     if old.legs is not None and old.step_delay in (None, plan.step_delay):
