@@ -25,6 +25,7 @@ from pathlib import Path
 from hsagait.adapt import Drift, compare, drift_of, estimate_from, primary_axis
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError
+from hsagait.evaluate import Measurement
 from hsagait.gait import Gait, Velocity, gait_files, load_gait
 from hsagait.measure import measure_gait, store_velocity
 from hsagait.rig import Rig
@@ -169,7 +170,12 @@ def run_maintenance(
             )
             if outcome.kept is not None:
                 kept = replace(job, gait=outcome.kept.existing)
-                result = replace(_remeasure(rig, kept, settings, prompt), outcome=outcome)
+                beside = outcome.kept.compared
+                if beside.velocity is not None and beside.runs:  # just measured: stored as is
+                    stored = _store(rig, kept, beside.velocity, list(beside.runs))
+                else:
+                    stored = _remeasure(rig, kept, settings, prompt)
+                result = replace(stored, outcome=outcome)
             else:
                 after = outcome.gait
                 result = Maintained(
@@ -196,6 +202,12 @@ def _remeasure(rig: Rig, job: Job, settings: RunSettings, prompt: Prompt | None)
         settle_time=config.search.settle_time,
         prompt=prompt,
     )
+    return _store(rig, job, velocity, runs)
+
+
+def _store(rig: Rig, job: Job, velocity: Velocity, runs: list[Measurement]) -> Maintained:
+    """The gait's new measured velocity and its online estimate started from ``runs``."""
+    config = rig.config
     online = estimate_from([(m.per_cycle, m.cycles) for m in runs], config.adapt.half_life)
     # The estimate starts afresh from these runs (the file's is replaced, not continued). A
     # searched gait's file is locked for the whole run by the caller (lock_outputs of the

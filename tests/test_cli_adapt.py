@@ -5,6 +5,7 @@ the gaits that drifted. On the fake rig of tests/trace/fakerig.py."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -213,9 +214,19 @@ def test_maintain_keeps_an_old_gait_that_walks_better_than_its_refinement(
     folder = tmp_path / "gaits"
     _drifted_library(folder, config)
     old = load_gait(folder / "forward.yaml", config)
+    measured = search_run.compare_existing
+    seen: list[Comparison] = []
 
     def old_walks_better(plan, gait, evaluator):  # type: ignore[no-untyped-def]
-        return Comparison(old, 0.01, 0.0, MEASURED_NOW)  # as if measured beside the new one
+        # The real comparison (the old gait measured beside the refined one, here told apart
+        # from it; both move nothing on the fake robot), the old one's reward made the better.
+        real = measured(plan, gait.with_(legs={**gait.legs, "A": ("extend", "extend")}), evaluator)
+        assert real is not None and real.basis == MEASURED_NOW and real.velocity is not None
+        marked = dataclasses.replace(real.velocity, mean=(0.0009, 0.0, 0.0))  # told apart
+        seen.append(
+            dataclasses.replace(real, existing_reward=real.new_reward + 0.01, velocity=marked)
+        )
+        return seen[-1]
 
     monkeypatch.setattr(search_run, "compare_existing", old_walks_better)
     result = run(
@@ -231,6 +242,7 @@ def test_maintain_keeps_an_old_gait_that_walks_better_than_its_refinement(
     assert history == ["forward", "forward"]  # the refined candidate, the previous version
     gait = load_gait(folder / "forward.yaml", config)
     assert gait.legs == old.legs and gait.provenance == {"robot": "sim", "evaluations": 196}
-    assert gait.velocity is not None and gait.velocity.repeats == 2  # re-measured
+    # Stored as measured beside the refined gait (not measured a third time).
+    assert gait.velocity == seen[0].velocity and gait.velocity.repeats == 2
     assert gait.online is not None and gait.online.steady is not None
-    assert gait.online.steady.cycles == 3  # started afresh from the re-measurement
+    assert gait.online.steady.cycles == 3  # started afresh from that measurement's runs

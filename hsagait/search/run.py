@@ -259,6 +259,8 @@ class Comparison:
     existing_reward: float
     new_reward: float
     basis: str
+    velocity: Velocity | None = None  # the existing gait's, when measured now
+    runs: tuple[Measurement, ...] = ()  # and the runs of that measurement
 
     @property
     def existing_better(self) -> bool:
@@ -321,8 +323,17 @@ def compare_existing(plan: SearchPlan, gait: Gait, evaluator: RigEvaluator) -> C
     bl = evaluator.config.body_length
     new_reward = plan.reward.of_velocity(gait.velocity.mean, bl)
     if old.legs is not None and old.step_delay in (None, plan.step_delay):
-        velocity, _ = measure_runs(evaluator, old.legs, plan.measure_cycles, plan.measure_repeats)
-        return Comparison(old, plan.reward.of_velocity(velocity.mean, bl), new_reward, MEASURED_NOW)
+        velocity, runs = measure_runs(
+            evaluator, old.legs, plan.measure_cycles, plan.measure_repeats
+        )
+        return Comparison(
+            old,
+            plan.reward.of_velocity(velocity.mean, bl),
+            new_reward,
+            MEASURED_NOW,
+            velocity,
+            tuple(runs),
+        )
     now = in_use(old, evaluator.config.adapt)
     if now is None:
         return None
