@@ -242,3 +242,21 @@ def test_the_summary_explains_ratio_and_workspace_pauses(empty: Path) -> None:
     assert "times the robot was brought back from near a wall or a lost tag" in text
     docs = (REPO / "docs" / "search.md").read_text()
     assert "**ratio**" in docs and "**workspace pauses**" in docs
+
+
+def test_the_library_table_marks_the_kept_gaits_with_the_measurement_that_kept_them(
+    empty: Path,
+) -> None:
+    first = run("search", "--reward", "all", *FAST)
+    assert first.exit_code == 0, first.output
+    again = run("search", "--reward", "all", *FAST, "--budget", "3", "--no-hint")
+    assert again.exit_code == 0, again.output
+    kept = [ln for ln in again.stdout.splitlines() if "(kept)" in ln and ".yaml" in ln]
+    assert kept, again.stdout  # three evaluations from scratch lose to a whole search
+    assert "measured beside it, and stays active (that measurement shown)" in again.stdout
+    # The kept row's reward is the one the old gait scored beside the new one.
+    pattern = r"gait already in gaits/(\S+)\.yaml scores ([+-][\d.]+)"
+    scored = dict(re.findall(pattern, again.stdout))
+    for row in kept:
+        preset, *_, reward, _file, _mark = row.split()
+        assert scored[preset] == reward, (row, scored)

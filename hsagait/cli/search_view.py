@@ -281,6 +281,8 @@ def library_summary(outcomes: list[tuple[SearchPlan, SearchOutcome]], config: Ro
         legs = active.legs or {}
         pairs = " ".join(f"{short[a]}>{short[b]}" for a, b in legs.values()) or "-"
         v = active.velocity
+        if outcome.kept is not None and outcome.kept.compared.velocity is not None:
+            v = outcome.kept.compared.velocity  # as measured beside the new gait
         if v is None:
             cells = ["-"] * 4
         else:
@@ -306,8 +308,8 @@ def library_summary(outcomes: list[tuple[SearchPlan, SearchOutcome]], config: Ro
     if kept:
         common.console.print(
             f"(kept): {', '.join(kept)}: the gait already there scored better than the new "
-            "search and stays active (its stored velocity shown); the new ones are in "
-            ".history/ (--replace writes them)",
+            "search's, measured beside it, and stays active (that measurement shown); the new "
+            "ones are in .history/ (--replace writes them)",
             markup=False,
             soft_wrap=True,
         )
