@@ -41,6 +41,7 @@ must not push the searched versions out of the history).
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -374,10 +375,13 @@ def update_online(
     samples: Sequence[Sample],
     config: RobotConfig,
     when: datetime | None = None,
+    *,
+    lock: bool = True,
 ) -> Saved:
     """Fold ``samples`` of ``gait`` into the online section of the gait file at ``path``.
 
-    A read-modify-write of that one section, atomically, under the file's output lock: the
+    A read-modify-write of that one section, atomically, under the file's output lock (taken
+    here unless ``lock`` is False: the caller holds it, as a search holds its output's): the
     file is read again (another command may have updated the estimate meanwhile: its estimate
     is the one continued), and nothing is written if the file no longer holds ``gait``'s
     steps (it was re-learned meanwhile) or cannot be read. Never raises for the file: the
@@ -390,7 +394,8 @@ def update_online(
         return Saved(path, gait.name, before, None, added, walked, problem)
 
     try:
-        with OutputLock.acquire(path, f"{path}", GaitError):
+        held = OutputLock.acquire(path, f"{path}", GaitError) if lock else contextlib.nullcontext()
+        with held:
             try:
                 text = path.read_text(encoding="utf-8")
             except (OSError, UnicodeDecodeError) as exc:

@@ -167,11 +167,19 @@ def test_a_worse_new_gait_does_not_replace_the_better_one(empty: Path, config) -
     champion = load_gait(out, config)
     # Three evaluations from scratch find a worse gait; the champion is measured again beside
     # it (not judged by its stored velocity) and stays.
-    text = _search("--budget", "3", "--no-hint")
+    second = run("search", "--reward", "forward", *FAST, "--budget", "3", "--no-hint")
+    assert second.exit_code == 0, second.output
+    text = second.stdout
     assert "not replaced: the gait already in gaits/forward.yaml scores" in text
     assert "(measured now, beside the new one, same reward)" in text
     assert "the better one stays active" in text and "--replace" in text
-    assert load_gait(out, config) == champion
+    stayed = load_gait(out, config)
+    assert stayed.with_(online=champion.online) == champion  # its searched fields untouched
+    # The runs it was measured with beside the new gait went into its online estimate.
+    assert champion.online is not None and champion.online.interleaved is not None
+    assert stayed.online is not None and stayed.online.interleaved is not None
+    assert stayed.online.interleaved.cycles == champion.online.interleaved.cycles + 2
+    assert "online velocities updated (steady/all cycles added): forward +1/2" in second.stderr
     candidate = re.search(r"New gait written to (\S+) ", text)
     assert candidate and Path(candidate.group(1)).parent == Path("gaits/.history")
     assert load_gait(Path(candidate.group(1)), config).legs != champion.legs

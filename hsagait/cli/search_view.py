@@ -228,6 +228,8 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
             markup=False,
             soft_wrap=True,
         )
+        if outcome.kept_online is not None:
+            common.report_online([outcome.kept_online])
     else:
         against = (
             ""

@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from hsagait.adapt import estimate_from, in_use
+from hsagait.adapt import Sample, Saved, estimate_from, in_use, now, update_online
 from hsagait.config import RobotConfig
 from hsagait.errors import HsagaitError, SearchError, TagNotVisible
 from hsagait.evaluate import Measurement, evaluate, velocity_from
@@ -242,6 +242,7 @@ class SearchOutcome:
     round_rewards: list[tuple[float | None, float]] = field(default_factory=list)
     kept: KeptExisting | None = None  # the gait at ``out`` re-measured better and stayed
     compared: Comparison | None = None  # the gait at ``out`` scored beside the new one
+    kept_online: Saved | None = None  # the kept gait's runs folded into its online estimate
 
     @property
     def active(self) -> Gait:
@@ -508,8 +509,17 @@ def run_search(
         if compared is not None and compared.basis == MEASURED_NOW:
             rig.robot.apply(NEUTRAL)
         kept = None
+        kept_online = None
         if compared is not None and compared.existing_better:
             kept = KeptExisting(compared, history_path(plan.out, "new"))
+            if compared.runs:  # runs of the old gait: they go into its online estimate
+                at = now()
+                samples = [
+                    Sample(m.per_cycle, m.cycles, k == 0, at) for k, m in enumerate(compared.runs)
+                ]
+                kept_online = update_online(
+                    plan.out, compared.existing, samples, rig.config, at, lock=False
+                )
         backup = None
         if kept is None:
             backup = save_with_backup(gait, plan.out, keep)
@@ -563,6 +573,7 @@ def run_search(
         round_rewards=round_rewards,
         kept=kept,
         compared=compared,
+        kept_online=kept_online,
     )
 
 
