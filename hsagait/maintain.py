@@ -169,7 +169,7 @@ def run_maintenance(
                 name=job.gait.name,
             )
             if outcome.kept is not None:
-                kept = replace(job, gait=outcome.kept.existing)
+                kept = replace(job, gait=outcome.kept.compared.existing)
                 beside = outcome.kept.compared
                 if beside.velocity is not None and beside.runs:  # just measured: stored as is
                     stored = _store(rig, kept, beside.velocity, list(beside.runs))

@@ -220,11 +220,12 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
         )
     kept, compared = outcome.kept, outcome.compared
     if kept is not None:
+        beside = kept.compared
         console.print(
-            f"not replaced: the gait already in {outcome.out} scores {kept.existing_reward:+.4f} "
-            f"({kept.compared.basis}, same reward), the new one {kept.new_reward:+.4f}; the "
-            f"better one stays active. New gait written to {kept.candidate} (search again "
-            "with --replace to make the new one active)",
+            f"not replaced: the gait already in {outcome.out} scores "
+            f"{beside.existing_reward:+.4f} ({beside.basis}, same reward), the new one "
+            f"{beside.new_reward:+.4f}; the better one stays active. New gait written to "
+            f"{kept.candidate} (search again with --replace to make the new one active)",
             markup=False,
             soft_wrap=True,
         )

@@ -247,14 +247,15 @@ class SearchOutcome:
     @property
     def active(self) -> Gait:
         """The gait now at ``out``: the new one, or the better one that was already there."""
-        return self.gait if self.kept is None else self.kept.existing
+        return self.gait if self.kept is None else self.kept.compared.existing
 
 
 @dataclass(frozen=True)
 class Comparison:
     """The gait already at the output path (same reward) scored beside the new one:
     ``basis`` says how (``MEASURED_NOW``: played right after the new gait's final
-    measurement, the same runs; else the velocity commands use for it)."""
+    measurement, the same runs, the robot sent to neutral after; else the velocity commands
+    use for it)."""
 
     existing: Gait
     existing_reward: float
@@ -279,18 +280,6 @@ class KeptExisting:
 
     compared: Comparison
     candidate: Path
-
-    @property
-    def existing(self) -> Gait:
-        return self.compared.existing
-
-    @property
-    def existing_reward(self) -> float:
-        return self.compared.existing_reward
-
-    @property
-    def new_reward(self) -> float:
-        return self.compared.new_reward
 
 
 def _existing_gait(plan: SearchPlan, config: RobotConfig) -> Gait | None:
@@ -327,6 +316,7 @@ def compare_existing(plan: SearchPlan, gait: Gait, evaluator: RigEvaluator) -> C
         velocity, runs = measure_runs(
             evaluator, old.legs, plan.measure_cycles, plan.measure_repeats
         )
+        evaluator.rig.robot.apply(NEUTRAL)
         return Comparison(
             old,
             plan.reward.of_velocity(velocity.mean, bl),
@@ -335,11 +325,11 @@ def compare_existing(plan: SearchPlan, gait: Gait, evaluator: RigEvaluator) -> C
             velocity,
             tuple(runs),
         )
-    now = in_use(old, evaluator.config.adapt)
-    if now is None:
+    walks = in_use(old, evaluator.config.adapt)
+    if walks is None:
         return None
-    basis = "its online estimate" if now.online else IN_USE
-    return Comparison(old, plan.reward.of_velocity(now.mean, bl), new_reward, basis)
+    basis = "its online estimate" if walks.online else IN_USE
+    return Comparison(old, plan.reward.of_velocity(walks.mean, bl), new_reward, basis)
 
 
 def lock_outputs(plans: Sequence[SearchPlan]) -> contextlib.AbstractContextManager[object]:
@@ -506,8 +496,6 @@ def run_search(
         )
         keep = rig.config.files.history_versions
         compared = None if plan.replace else compare_existing(plan, gait, live)
-        if compared is not None and compared.basis == MEASURED_NOW:
-            rig.robot.apply(NEUTRAL)
         kept = None
         kept_online = None
         if compared is not None and compared.existing_better:
