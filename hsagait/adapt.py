@@ -146,14 +146,19 @@ def fold(
     return OnlineVelocity(steady, interleaved, first, last, when or now())
 
 
+def back_to_back(runs: Iterable[tuple[Triple, int]], at: datetime) -> list[Sample]:
+    """Samples of back-to-back runs ``(per_cycle, cycles)`` of one gait (a measurement's):
+    only the first started after another gait or standing."""
+    return [Sample(d, n, k == 0, at) for k, (d, n) in enumerate(runs)]
+
+
 def estimate_from(
     runs: Sequence[tuple[Triple, int]], half_life: float, when: datetime | None = None
 ) -> OnlineVelocity | None:
     """A new estimate from back-to-back runs ``(per_cycle, cycles)`` of one gait, the first
     after another gait (the search's final measurement)."""
     at = when or now()
-    samples = [Sample(d, n, k == 0, at) for k, (d, n) in enumerate(runs)]
-    return fold(None, samples, half_life, at)
+    return fold(None, back_to_back(runs, at), half_life, at)
 
 
 # -- which velocity commands use -----------------------------------------------------------

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 
-from hsagait.adapt import Sample, Saved, fold, now, update_online
+from hsagait.adapt import Saved, back_to_back, fold, now, update_online
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, HsagaitError, RigError, TagNotVisible, check_whole
 from hsagait.evaluate import Measurement, evaluate, velocity_from
@@ -126,7 +126,7 @@ def online_after_runs(
     if gait.ignored_online is not None:
         return None
     at = now()
-    samples = [Sample(m.per_cycle, m.cycles, k == 0, at) for k, m in enumerate(runs)]
+    samples = back_to_back(((m.per_cycle, m.cycles) for m in runs), at)
     return fold(gait.online, samples, half_life, at)
 
 
@@ -204,7 +204,7 @@ def measure_gaits(
                 result = GaitMeasurement(path, gait, velocity, delay, problem=exc)
         elif record:
             at = now()
-            samples = [Sample(m.per_cycle, m.cycles, k == 0, at) for k, m in enumerate(runs)]
+            samples = back_to_back(((m.per_cycle, m.cycles) for m in runs), at)
             saved = update_online(path, gait, samples, config, at)
             result = GaitMeasurement(path, gait, velocity, delay, online=saved.after, saved=saved)
         out.append(result)

@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from hsagait.adapt import Sample, Saved, estimate_from, in_use, now, update_online
+from hsagait.adapt import Saved, back_to_back, estimate_from, in_use, now, update_online
 from hsagait.config import RobotConfig
 from hsagait.errors import HsagaitError, SearchError, TagNotVisible
 from hsagait.evaluate import Measurement, evaluate, velocity_from
@@ -502,9 +502,7 @@ def run_search(
             kept = KeptExisting(compared, history_path(plan.out, "new"))
             if compared.runs:  # runs of the old gait: they go into its online estimate
                 at = now()
-                samples = [
-                    Sample(m.per_cycle, m.cycles, k == 0, at) for k, m in enumerate(compared.runs)
-                ]
+                samples = back_to_back(((m.per_cycle, m.cycles) for m in compared.runs), at)
                 kept_online = update_online(
                     plan.out, compared.existing, samples, rig.config, at, lock=False
                 )
