@@ -6,11 +6,11 @@ For each robot (simulator seed) and preset, each method's gait at Algorithm 1's 
 - ``paper``: Algorithm 1 from all-neutral (legs A-D); ``paper x2``: one refinement round more;
 - ``model``: the default method (hsagait.search.methods); ``model x2``: its budget doubled;
 - ``random``: the best of 196 uniformly random gaits (every leg a random pair of the 49);
-- ``model+lib``: the model with the shipped library's gait (``gaits/<preset>.yaml``) as its
-  hint, as ``hsagait search`` runs in this repository (the output file's gait is the hint).
-  The library was searched on one simulated robot (its provenance seed): that robot is left
-  out of every row when ``model+lib`` is asked for, so no case is judged on the robot its
-  hint was found on.
+- ``model+lib``: the model with the shipped library's hints, as ``hsagait search`` runs in
+  this repository (``hsagait.search.hints.folder_hints`` for ``gaits/<preset>.yaml``: that
+  gait and the robot's mirror images of the library's gaits). The library was searched on
+  one simulated robot (its provenance seed): that robot is left out of every row when
+  ``model+lib`` is asked for, so no case is judged on the robot its hints were found on.
 
 Each gait is re-measured as the mean reward of 5 consecutive evaluations on a freshly built
 robot (same seed) and reported as a fraction of the **best-known** gait for that robot and
@@ -52,6 +52,7 @@ from hsagait.config import RobotConfig, load_config
 from hsagait.gait import Pair, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset
 from hsagait.search import search
+from hsagait.search.hints import folder_hints
 from hsagait.search.methods import MODEL, PAPER, MethodSettings, run_method
 from hsagait.search.run import RigEvaluator
 
@@ -119,6 +120,11 @@ def library_gait(config: RobotConfig, name: str) -> tuple[Pairs, int | None]:
     return dict(gait.legs), None if seed is None else int(seed)
 
 
+def library_hints(config: RobotConfig, reward: Reward) -> tuple[Pairs, ...]:
+    """The hints ``hsagait search`` takes in this repository for ``reward``'s preset."""
+    return tuple(h.pairs for h in folder_hints(config, reward, LIBRARY / f"{reward.name}.yaml"))
+
+
 def method_gait(
     config: RobotConfig, reward: Reward, method: str, rounds: int, aged: float, seed: int = 0
 ) -> Pairs:
@@ -126,7 +132,7 @@ def method_gait(
     (``seed``: the method's own, ``--method-seed``; ``model+lib``: the library's gait as the
     model's hint)."""
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
-    hints = (library_gait(config, reward.name)[0],) if method == HINTED else ()
+    hints = library_hints(config, reward) if method == HINTED else ()
     settings = MethodSettings(MODEL if method == HINTED else method, seed=seed, hints=hints)
     result = run_method(
         settings, ev, config.primitive_names, neutral_pairs(config), config.legs, rounds=rounds

@@ -212,6 +212,37 @@ class SimConfig:
     servo: ServoConfig
 
 
+# How each mirror image of the robot changes a body velocity (vx, vy, vtheta): reflected
+# across the body x axis, sideways motion and turns change sign; turned half a turn, both
+# translations do.
+SYMMETRY_SIGNS: dict[str, tuple[int, int, int]] = {"mirror": (1, -1, -1), "rotate": (-1, -1, 1)}
+
+
+@dataclass(frozen=True)
+class Symmetry:
+    """One mirror image of the robot (the config's ``symmetry``): the gait a leg plays
+    moves to leg ``legs[leg]`` with each primitive renamed by ``primitives``, and the robot
+    then moves at ``signs`` times the original body velocity."""
+
+    name: str
+    legs: dict[str, str]
+    primitives: dict[str, str]
+    signs: tuple[int, int, int]
+
+    def then(self, other: Symmetry) -> Symmetry:
+        """This image followed by ``other``."""
+        return Symmetry(
+            f"{self.name}+{other.name}",
+            {leg: other.legs[to] for leg, to in self.legs.items()},
+            {name: other.primitives[to] for name, to in self.primitives.items()},
+            (
+                self.signs[0] * other.signs[0],
+                self.signs[1] * other.signs[1],
+                self.signs[2] * other.signs[2],
+            ),
+        )
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """The whole robot description. Build with :func:`load_config`."""
@@ -234,6 +265,7 @@ class RobotConfig:
     sim: SimConfig
     files: FilesConfig
     adapt: AdaptConfig
+    symmetries: tuple[Symmetry, ...] = ()
     raw: dict[str, Any] = field(repr=False, compare=False, default_factory=dict)
 
     @property
@@ -509,6 +541,7 @@ TOP_LEVEL = (
     "legs",
     "primitives",
     "leg_primitives",
+    "symmetry",
     "travel_limit",
     "servo_defaults",
     "servos",
@@ -558,6 +591,7 @@ def parse_config(data: Any, source: str) -> RobotConfig:
         sim=_sim(r, top["sim"]),
         files=_files(r, top["files"]),
         adapt=_adapt(r, top["adapt"]),
+        symmetries=_symmetries(r, top["symmetry"], legs, names),
         raw=data,
     )
 
@@ -614,6 +648,66 @@ def _primitives(
                 v, f"leg_primitives.{leg}.{name}", SERVOS_PER_LEG, low=0.0, high=1.0
             )
     return names, primitives
+
+
+def _symmetries(
+    r: _Reader, raw: Any, legs: tuple[str, ...], names: tuple[str, ...]
+) -> tuple[Symmetry, ...]:
+    """The configured mirror images (``symmetry``), each a complete map of legs and
+    primitives onto themselves that maps back (an image of an image is the robot)."""
+    allowed = tuple(SYMMETRY_SIGNS)
+    if raw is None:
+        return ()
+    if not isinstance(raw, dict):
+        raise r.fail("symmetry", f"expected a mapping ({', '.join(allowed)}), got {_show(raw)}")
+    images = []
+    for name, spec in raw.items():
+        if name not in allowed:
+            raise r.fail(
+                f"symmetry.{name}",
+                f"unknown image{did_you_mean(str(name), allowed)}; allowed: {', '.join(allowed)}",
+            )
+        if spec is None:
+            continue
+        where = f"symmetry.{name}"
+        spec = r.keys(spec, where, ("legs", "primitives"))
+        images.append(
+            Symmetry(
+                name,
+                _image_map(r, spec["legs"], f"{where}.legs", legs, "leg"),
+                _image_map(r, spec["primitives"], f"{where}.primitives", names, "primitive"),
+                SYMMETRY_SIGNS[name],
+            )
+        )
+    return tuple(images)
+
+
+def _image_map(
+    r: _Reader, raw: Any, where: str, items: tuple[str, ...], kind: str
+) -> dict[str, str]:
+    """``raw`` (a mapping of some of ``items`` to others) completed with the identity, refused
+    unless it maps back onto itself."""
+    raw = raw or {}
+    if not isinstance(raw, dict):
+        raise r.fail(where, f"expected a mapping {kind} -> {kind}, got {_show(raw)}")
+    full = {item: item for item in items}
+    for key, value in raw.items():
+        for item in (key, value):
+            if item not in items:
+                raise r.fail(
+                    f"{where}.{key}",
+                    f"unknown {kind} '{item}'{did_you_mean(str(item), items)}; "
+                    f"{kind}s are {choices(items)}",
+                )
+        full[str(key)] = str(value)
+    for key, value in full.items():
+        if full[value] != key:
+            raise r.fail(
+                f"{where}.{key}",
+                f"{key} -> {value} but {value} -> {full[value]}: an image must map back "
+                f"({key} -> {value} -> {key})",
+            )
+    return full
 
 
 def _servos(r: _Reader, defaults_raw: Any, overrides: Any) -> tuple[ServoCalibration, ...]:

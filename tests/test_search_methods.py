@@ -18,6 +18,7 @@ from hsagait.reward import preset
 from hsagait.search import SearchPlan, run_search
 from hsagait.search.log import LogHeader, read_log
 from hsagait.search.methods import (
+    ANCHORED,
     CONFIRMED,
     METHODS,
     MODEL,
@@ -93,6 +94,64 @@ def test_one_lucky_measurement_does_not_decide(config) -> None:  # type: ignore[
     assert result.pairs != lucky and result.reward == 1.0
 
 
+def _counted(scores):  # type: ignore[no-untyped-def]
+    """A reward of named gaits: ``scores`` maps a gait key to the list of its successive
+    rewards (the last repeats); every other gait scores 0. Returns (reward, tried)."""
+    tried: list[dict] = []  # type: ignore[type-arg]
+
+    def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
+        tried.append(dict(pairs))
+        for gait, values in scores:
+            if pairs == gait:
+                n = sum(t == gait for t in tried) - 1
+                return Scored(values[min(n, len(values) - 1)])
+        return Scored(0.0)
+
+    return reward, tried
+
+
+def test_the_anchored_refinement_starts_from_a_gait_measured_twice(config) -> None:  # type: ignore[no-untyped-def]
+    """A hint scores 3 once, -3 ever after; another scores 1 always. With the anchored rule
+    the best explored gait is measured again before the refinement starts from it, and the
+    steady one is where the refinement starts and ends; the confirmed rule starts from the
+    lucky one and never gets back (0 around it beats its mean)."""
+    names = config.primitive_names
+    start = neutral_pairs(config)
+    freak = {leg: ("extend", "contract") for leg in config.legs}
+    steady = {leg: ("tilt_left", "tilt_right") for leg in config.legs}
+    scores = [(freak, [3.0, -3.0]), (steady, [1.0])]
+    reward, tried = _counted(scores)
+    result = model_search(
+        reward, names, start, config.legs, budget=40, seed=0, hints=(freak, steady)
+    )  # fmt: skip
+    assert tried[1] == freak and tried[2] == steady  # the hints, first
+    assert tried[20] == freak and tried[21] == steady  # measured again at the hand-over
+    assert result.pairs == steady
+    reward, tried = _counted(scores)
+    old = model_search(
+        reward, names, start, config.legs, budget=40, seed=0, hints=(freak, steady),
+        sweep=CONFIRMED,
+    )  # fmt: skip
+    assert tried[20] == freak and old.pairs != steady
+
+
+def test_the_anchored_refinement_goes_back_to_a_better_gait_measured_twice(config) -> None:  # type: ignore[no-untyped-def]
+    """The start gait scores 1 always; its neighbour (leg A's first step changed) scores 3
+    twice, then -10. The first sweep takes the neighbour (confirmed), the second finds it
+    fading and moves on to a gait scoring 0; the third sweep starts from the start gait
+    again (measured four times, mean 1), where the confirmed rule stays at 0."""
+    names = config.primitive_names
+    start = neutral_pairs(config)
+    fading = {**start, "A": (names[3], start["A"][1])}
+    scores = [(start, [1.0]), (fading, [3.0, 3.0, -10.0])]
+    reward, _ = _counted(scores)
+    result = model_search(reward, names, start, config.legs, budget=50, seed=0)
+    assert result.pairs == start and result.reward == 1.0
+    reward, _ = _counted(scores)
+    old = model_search(reward, names, start, config.legs, budget=50, seed=0, sweep=CONFIRMED)
+    assert old.pairs != start and old.pairs["A"][0] == names[3]
+
+
 def _lucky_sweep(config, sweep: str, steady: bool, budget: int = 20):  # type: ignore[no-untyped-def]
     """A model search from all-neutral over a flat reward (0) where one gait, leg A's first
     step changed to the fourth primitive, scores 1 at first and then 1 (``steady``) or -10:
@@ -158,17 +217,26 @@ def test_the_log_header_records_the_sweep_rule_and_old_logs_read_without_it(
 ) -> None:
     plan = make_plan(tmp_path, config, MethodSettings(MODEL))
     data = plan.header(rig_identity(config), config).to_json()
-    assert data["sweep"] == CONFIRMED
-    assert LogHeader.from_json(data, "log").sweep == CONFIRMED
+    assert data["sweep"] == ANCHORED
+    assert LogHeader.from_json(data, "log").sweep == ANCHORED
     old = LogHeader.from_json({k: v for k, v in data.items() if k != "sweep"}, "log")
     assert old.sweep == SINGLE
     log = SimpleNamespace(header=old, path=tmp_path / "old.jsonl")
     assert SearchPlan.from_log(log).method.sweep == SINGLE  # type: ignore[arg-type]
+    confirmed = LogHeader.from_json({**data, "sweep": CONFIRMED}, "log")  # 2026-12-18 .. 21
+    log = SimpleNamespace(header=confirmed, path=tmp_path / "confirmed.jsonl")
+    assert SearchPlan.from_log(log).method.sweep == CONFIRMED  # type: ignore[arg-type]
     with pytest.raises(SearchError) as bad:
         LogHeader.from_json({**data, "sweep": "greedy"}, "logs/x.jsonl")
     assert str(bad.value) == (
-        "logs/x.jsonl: header field 'sweep' is 'greedy'; allowed: confirmed, single"
+        "logs/x.jsonl: header field 'sweep' is 'greedy'; allowed: anchored, confirmed, single"
     )
+    # a log from before the mirror images names its one hint file in 'hint_source'
+    older = {k: v for k, v in data.items() if k != "hint_sources"}
+    assert LogHeader.from_json({**older, "hint_source": "/g/forward.yaml"}, "log").hint_sources == (
+        "/g/forward.yaml",
+    )
+    assert LogHeader.from_json(older, "log").hint_sources == ()
 
 
 @pytest.mark.parametrize("budget", [99, 100, 155, 196])
@@ -351,13 +419,22 @@ def test_the_output_files_gait_is_the_default_hint(tmp_path: Path, config, monke
         return new_plans(config, coef=None, settings=kw.pop("settings", RunSettings()), **kw)[0]
 
     hinted = plan(reward="forward")
-    assert hinted.method.hints == (pairs,) and hinted.hint_source == "gaits/forward.yaml"
+    # its mirror image is the same gait (every leg alike), so it is tried once
+    assert hinted.method.hints == (pairs,) and hinted.hint_sources == ("gaits/forward.yaml",)
     assert plan(reward="forward", use_hint=False).method.hints == ()
     assert plan(reward="forward", settings=RunSettings(method=PAPER)).method.hints == ()
-    assert plan(reward="left").method.hints == ()  # searched for another reward: no hint
-    assert plan(reward="backward").method.hints == ()  # no file
-    given = plan(reward="backward", hint=Path("gaits/left.yaml"))
-    assert given.method.hints == (pairs,) and given.hint_source == "gaits/left.yaml"
+    # left.yaml was searched for 'right': not left's own hint, but its mirror image is one,
+    # and so is the gait turned half a turn (tilt_back becomes tilt_front)
+    left = plan(reward="left")
+    turned = {leg: ("tilt_front", "extend") for leg in config.legs}
+    assert left.method.hints == (pairs, turned)
+    assert left.hint_sources == ("gaits/left.yaml (mirror)", "gaits/left.yaml (rotate)")
+    # no backward.yaml: forward's gait turned half a turn
+    backward = plan(reward="backward")
+    assert backward.method.hints == (turned,)
+    assert backward.hint_sources == ("gaits/forward.yaml (rotate)",)
+    given = plan(reward="backward", hint=Path("gaits/left.yaml"))  # given: that gait only
+    assert given.method.hints == (pairs,) and given.hint_sources == ("gaits/left.yaml",)
     (tmp_path / "gaits" / "forward.yaml").write_text("legs: [oops\n")
     assert plan(reward="forward").method.hints == ()  # unreadable: replaced, not a hint
 
@@ -397,13 +474,14 @@ def test_the_cli_says_which_gait_it_tries_first_and_a_resume_keeps_it(
     assert run(*args, "--log", "a.jsonl").exit_code == 0
     result = run(*args, "--log", "b.jsonl")
     assert result.exit_code == 0, result.output
-    assert "the model tries the gait of gaits/forward.yaml early" in result.stdout
-    assert json.loads(Path("b.jsonl").read_text().splitlines()[0])["hint_source"].endswith(
-        "gaits/forward.yaml"
-    )
+    # the gait a.jsonl found, and its mirror image (a turn-free reward: the same reward)
+    sources = "gaits/forward.yaml, gaits/forward.yaml (mirror)"
+    assert f"the model tries the gaits of {sources} early" in result.stdout
+    header = json.loads(Path("b.jsonl").read_text().splitlines()[0])
+    assert header["hint_sources"] == sources.split(", ") and len(header["hints"]) == 2
     unfinished = Path("b.jsonl").read_text().splitlines()[:4]
     Path("b.jsonl").write_text("\n".join(unfinished) + "\n")
     one_line_error(
         run("--config", "truth.yaml", "search", "--resume", "b.jsonl", "--no-hint"),
-        r"--no-hint: the log b.jsonl was started with the hint .*gaits/forward.yaml; a resumed",
+        r"--no-hint: the log b.jsonl was started with the hints gaits/forward.yaml, gaits/fo",
     )

@@ -64,10 +64,11 @@ def heading(plan: SearchPlan) -> None:
         markup=False,
         soft_wrap=True,
     )
-    if plan.hint_source is not None:
+    if plan.hint_sources:
+        what = "the gait" if len(plan.hint_sources) == 1 else "the gaits"
         common.console.print(
-            f"the model tries the gait of {plan.hint_source} early (one evaluation; "
-            "--no-hint searches from scratch)",
+            f"the model tries {what} of {', '.join(plan.hint_sources)} early (one evaluation "
+            "each; --no-hint searches from scratch)",
             markup=False,
             soft_wrap=True,
         )

@@ -25,6 +25,20 @@ primitives:
   tilt_right: [1.0, 1.0, 0.0, 0.0]
 leg_primitives: {}    # e.g. {B: {tilt_front: [1, 0, 0, 1], tilt_back: [0, 1, 1, 0]}}
 
+# The robot's mirror images, with which a search turns the gaits beside its output into
+# first guesses (docs/search.md, "Hints"): `mirror` reflects the robot across its body x
+# axis (left and right swap: A front-left <-> B front-right, D back-left <-> C back-right),
+# `rotate` turns it half a turn about the vertical (front and back swap, and left and
+# right). Each maps legs and primitives (those not named map to themselves) and must map
+# back onto itself; null leaves one out (a robot that is not symmetric that way).
+symmetry:
+  mirror:
+    legs: {A: B, B: A, C: D, D: C}
+    primitives: {tilt_left: tilt_right, tilt_right: tilt_left}
+  rotate:
+    legs: {A: C, B: D, C: A, D: B}
+    primitives: {tilt_left: tilt_right, tilt_right: tilt_left, tilt_front: tilt_back, tilt_back: tilt_front}
+
 # Servo calibration: PCA9685 channel, pulse widths (µs) at states 0 / 0.5 / 1 over the
 # nominal travel, and direction (+1, or -1 for a reversed servo). The earlier firmware maps
 # 0-180 degrees to 110-550 ticks of 4096 at 50 Hz, i.e. about 537 / 1611 / 2686 µs.

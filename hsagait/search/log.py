@@ -25,7 +25,7 @@ from hsagait.gait import Pair, Velocity
 from hsagait.interfaces import Pose
 from hsagait.reward import Reward, reward_from_dict
 from hsagait.rig import RigIdentity
-from hsagait.search.methods import CONFIRMED, SINGLE, SWEEPS
+from hsagait.search.methods import ANCHORED, SINGLE, SWEEPS
 
 LOG_FORMAT = 1
 LOG_KIND = "hsagait-search-log"
@@ -37,13 +37,14 @@ def config_fingerprint(config: RobotConfig) -> str:
 
     Left out: the rig kind and simulator seed (checked on their own, with a clearer
     message), wall-clock pacing, the ``files`` section (how many old versions are kept),
-    and the ``search`` section (a resumed search takes its run
-    parameters from the log header, not the config).
+    the ``search`` section (a resumed search takes its run parameters from the log header,
+    not the config) and ``symmetry`` (it only chooses the hints, which the header holds).
     """
     raw = json.loads(json.dumps(config.raw, sort_keys=True, default=str))
     raw.pop("robot", None)
     raw.pop("search", None)
     raw.pop("files", None)
+    raw.pop("symmetry", None)  # it only chooses hints, which the header records
     sim = raw.get("sim")
     if isinstance(sim, dict):
         sim.pop("seed", None)
@@ -102,9 +103,10 @@ class LogHeader:
     method_seed: int = 0
     budget: int | None = None  # evaluations, when given; else rounds x 196
     hints: tuple[Pairs, ...] = ()  # gaits the model measured first (after the start gait)
-    hint_source: str | None = None  # the gait file they came from
+    # where each hint came from: a gait file, and the mirror image it was seen through
+    hint_sources: tuple[str, ...] = ()
     # The model's refinement sweep rule (methods.SWEEPS; a log without it predates the field)
-    sweep: str = CONFIRMED
+    sweep: str = ANCHORED
 
     def path(self, logged: str) -> Path:
         """A path from the header: relative ones are taken from the folder the search started in.
@@ -144,7 +146,7 @@ class LogHeader:
             "method_seed": self.method_seed,
             "budget": self.budget,
             "hints": [pairs_to_json(h) for h in self.hints],
-            "hint_source": self.hint_source,
+            "hint_sources": list(self.hint_sources),
             "sweep": self.sweep,
         }
 
@@ -176,11 +178,24 @@ class LogHeader:
                 hints=tuple(
                     _pairs(h, f"{where}: header field 'hints'") for h in data.get("hints", [])
                 ),
-                hint_source=data.get("hint_source"),
+                hint_sources=_hint_sources(data, where),
                 sweep=_sweep(data.get("sweep", SINGLE), where),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise SearchError(f"{where}: header is incomplete or invalid ({exc!r})") from None
+
+
+def _hint_sources(data: Mapping[str, Any], where: str) -> tuple[str, ...]:
+    """The header's hint sources (a log from before 2026-12-21 names one file, or none)."""
+    if "hint_sources" not in data:
+        old = data.get("hint_source")
+        return () if old is None else (str(old),)
+    value = data["hint_sources"]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise SearchError(
+            f"{where}: header field 'hint_sources' is {value!r}; expected a list of text"
+        )
+    return tuple(value)
 
 
 def _sweep(value: object, where: str) -> str:

@@ -11,10 +11,15 @@
   its mean, not measured again); the sweep's best is measured once more and replaces the
   current choice only if its mean beats the current gait's (with no evaluation left to
   measure it again, the current choice stays). So a lucky measurement neither sets a bar
-  the robot cannot meet again nor moves the gait.
-  ``hints`` (gaits that walked before: by default the gait already at the output path, when
-  it was searched for the same reward) are measured right after the start gait, as the
-  model's first trials: one evaluation each, inside the budget.
+  the robot cannot meet again nor moves the gait. The refinement is *anchored* (the
+  ``anchored`` sweep rule, the default): it starts from the best gait by mean among those
+  measured at least twice (the best explored gait is measured again until the best by mean
+  has two measurements), and each sweep starts from the best such gait when its mean beats
+  the current gait's, so a gait whose one good measurement was luck is left for a better one.
+  ``hints`` (gaits that walked before: the gait already at the output path when it was
+  searched for the same reward, and the robot's mirror images of the gaits beside it,
+  :mod:`hsagait.search.hints`) are measured right after the start gait, as the model's
+  first trials: one evaluation each, inside the budget.
 
 Every method is a pure function of an ``evaluate(pairs)`` callable, as Algorithm 1 is: the
 log, the progress line, resume and the workspace pauses come from :mod:`hsagait.search.run`.
@@ -56,8 +61,10 @@ DEFAULT_METHOD = MODEL
 STARTUP = 20
 EXPLORE_SHARE = 0.5
 EXPLORE, REFINE = "explore", "refine"
-CONFIRMED, SINGLE = "confirmed", "single"  # refinement sweep rules (see model_search)
-SWEEPS = (CONFIRMED, SINGLE)
+# Refinement sweep rules (see model_search): logs keep the rule they started with.
+ANCHORED, CONFIRMED, SINGLE = "anchored", "confirmed", "single"
+SWEEPS = (ANCHORED, CONFIRMED, SINGLE)
+TWICE = 2  # measurements a gait needs before the anchored refinement starts from it
 REFINE_ORDERS = (  # the leg order of each refinement sweep, in turn
     lambda legs: legs,
     lambda legs: legs[::-1],
@@ -74,7 +81,7 @@ class MethodSettings:
     seed: int = 0  # the model's random choices (a search replays exactly from its log)
     budget: int | None = None  # evaluations in all; None: rounds x Algorithm 1's per round
     hints: tuple[Pairs, ...] = ()  # gaits the model measures first, after the start gait
-    sweep: str = CONFIRMED  # the refinement's sweep rule (SWEEPS; SINGLE: older logs)
+    sweep: str = ANCHORED  # the refinement's sweep rule (SWEEPS; older logs: their own)
 
     def check(self) -> None:
         if self.name not in METHODS:
@@ -165,13 +172,14 @@ def model_search(
     seed: int = 0,
     observer: Observer | None = None,
     hints: Sequence[Mapping[str, Pair]] = (),
-    sweep: str = CONFIRMED,
+    sweep: str = ANCHORED,
 ) -> SearchResult:
     """The model search (see the module docstring): ``budget`` evaluations in all, the start
     gait first (a refinement's own gait; a new search's all-neutral gait costs one), then
-    each of ``hints`` not yet queued. ``sweep``: the refinement's rule, ``confirmed`` (the
-    module docstring) or ``single`` (each candidate measured once, the largest taken: the
-    rule of the logs written before ``confirmed``, kept so that they resume as they began)."""
+    each of ``hints`` not yet queued. ``sweep``: the refinement's rule, ``anchored`` (the
+    module docstring), ``confirmed`` (the same without the anchor: the rule of logs written
+    from 2026-12-18 to 2026-12-21) or ``single`` (each candidate measured once, the largest
+    taken: the rule of the logs written before ``confirmed``); a log resumes with its own."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -243,6 +251,24 @@ def model_search(
     # primitives (the current one measured again, first; with the confirmed rule a gait
     # measured before is judged by its mean) and keep the best of the sweep once a second
     # measurement confirms it, in a new leg order each sweep, until the budget is spent.
+    anchored = sweep == ANCHORED
+
+    def anchor() -> str | None:
+        """The gait with the best mean among those measured at least twice."""
+        twice = [key for key, rewards in seen.items() if len(rewards) >= TWICE]
+        return max(twice, key=lambda key: statistics.fmean(seen[key])) if twice else None
+
+    if anchored:
+        # Start from a gait measured twice: the best by mean is measured again until it is
+        # one (a gait measured once at its luckiest does not become the starting point).
+        while count[0] < budget:
+            top = max(seen, key=lambda key: statistics.fmean(seen[key]))
+            if len(seen[top]) >= TWICE:
+                break
+            evaluate_and_report(gaits[top], REFINE, "", ("", ""))
+        start_at = anchor()
+        if start_at is not None:
+            best.pairs = dict(gaits[start_at])
     current = {leg: [str(a), str(b)] for leg, (a, b) in best.pairs.items()}
 
     def with_choice(leg: str, step: int, name: str) -> Pairs:
@@ -256,11 +282,22 @@ def model_search(
     def mean(gait: Pairs) -> float:
         return statistics.fmean(seen[_key(gait)])
 
-    confirmed = sweep == CONFIRMED
+    confirmed = sweep in (CONFIRMED, ANCHORED)
     sweeps = 0
     while count[0] < budget:
         for leg in REFINE_ORDERS[sweeps % len(REFINE_ORDERS)](list(legs)):
             for step in (0, 1):
+                if anchored:
+                    # Back to the best gait measured twice when it beats the current one (whose
+                    # mean fell as it was measured again).
+                    back = anchor()
+                    here_key = _key({lg: (v[0], v[1]) for lg, v in current.items()})
+                    if (
+                        back is not None
+                        and here_key in seen
+                        and statistics.fmean(seen[back]) > statistics.fmean(seen[here_key])
+                    ):
+                        current = {lg: [a, b] for lg, (a, b) in gaits[back].items()}
                 tried: list[tuple[float, str]] = []
                 # The current choice first: a sweep the budget cuts short then still holds
                 # it, so a change is always measured against it (never made blind).

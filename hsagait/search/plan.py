@@ -18,11 +18,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from hsagait.config import RobotConfig
-from hsagait.errors import GaitError, HsagaitError, SearchError, check_whole
+from hsagait.errors import GaitError, SearchError, check_whole
 from hsagait.fileio import check_output_path
 from hsagait.gait import Gait, Pair, check_step_delay, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset, resolve_reward, reward_from_dict
 from hsagait.rig import RigIdentity
+from hsagait.search.hints import Hint, folder_hints
 from hsagait.search.log import (
     LogHeader,
     SearchLog,
@@ -139,7 +140,7 @@ class SearchPlan:
     replace: bool = False  # write the result even if the gait at ``out`` re-measured better
     log_unique: bool = False  # a default log name: take the next free one if it is taken
     created: tuple[Path, ...] = ()  # output folders made for this plan (to say so)
-    hint_source: str | None = None  # the gait file the method's hints came from
+    hint_sources: tuple[str, ...] = ()  # where each of the method's hints came from
 
     def header(self, identity: RigIdentity, config: RobotConfig) -> LogHeader:
         return LogHeader(
@@ -168,9 +169,7 @@ class SearchPlan:
             budget=self.method.budget,
             hints=self.method.hints,
             sweep=self.method.sweep,
-            hint_source=(
-                None if self.hint_source is None else str(Path(self.hint_source).absolute())
-            ),
+            hint_sources=self.hint_sources,
         )
 
     @classmethod
@@ -195,7 +194,7 @@ class SearchPlan:
             measure_repeats=h.measure_repeats,
             method=MethodSettings(h.method, h.method_seed, h.budget, h.hints, h.sweep),
             replace=replace,
-            hint_source=None if h.hint_source is None else str(h.path(h.hint_source)),
+            hint_sources=h.hint_sources,
         )
 
     @property
@@ -278,8 +277,9 @@ def new_plans(
 
     Missing output folders (the default ``gaits/`` and ``logs/`` too) are created as their
     paths are checked, after the settings and the reward; each plan's ``created`` lists those
-    it made, for the command to say so. The model method's hint (see :func:`hint_for`) is
-    ``hint``'s gait, else the output file's when it was searched for the same reward."""
+    it made, for the command to say so. The model method's hints (see :func:`hint_for`) are
+    ``hint``'s gait, else the output file's when it was searched for the same reward and
+    the robot's mirror images of the gaits beside it."""
     settings.check()
     if hint is not None and not use_hint:
         raise SearchError("{hint} and {no_hint} contradict: give one", fields=("hint", "no_hint"))
@@ -319,26 +319,26 @@ def new_plans(
             replace=replace,
             log_unique=log is None,
         )
-        found = hint_for(config, plan, hint) if use_hint else None
-        if found is not None:
-            hints, source = found
+        found = hint_for(config, plan, hint) if use_hint else ()
+        if found:
             plan = replace_fields(
-                plan, method=replace_fields(plan.method, hints=hints), hint_source=str(source)
+                plan,
+                method=replace_fields(plan.method, hints=tuple(h.pairs for h in found)),
+                hint_sources=tuple(h.describe() for h in found),
             )
         plans.append(replace_fields(plan, created=made))
     return plans
 
 
-def hint_for(
-    config: RobotConfig, plan: SearchPlan, given: Path | None
-) -> tuple[tuple[Pairs, ...], Path] | None:
-    """The hints for ``plan``'s method and the file they come from, or None.
+def hint_for(config: RobotConfig, plan: SearchPlan, given: Path | None) -> tuple[Hint, ...]:
+    """The hints for ``plan``'s method (none for the paper's).
 
     A gait that walked before is a better first guess than random ones, and costs one
     evaluation to check (docs/search.md, "Hints"). ``given`` must be a searched gait for this
-    robot's legs (refused otherwise); without it, the gait already at the output path is
-    used when it was searched (primitive pairs) for the same reward and loads cleanly. The
-    paper's method takes none (Algorithm 1 exactly); a given hint is refused there.
+    robot's legs (refused otherwise) and is the only hint; without it,
+    :func:`~hsagait.search.hints.folder_hints`: the gait already at the output path when it
+    was searched for the same reward, and the robot's mirror images of the gaits beside it.
+    The paper's method takes none (Algorithm 1 exactly); a given hint is refused there.
     """
     if given is not None:
         gait = load_gait(Path(given), config, online=False)
@@ -354,22 +354,12 @@ def hint_for(
                 f"{', '.join(plan.legs)}",
                 fields=("hint",),
             )
-        hints = (dict(gait.legs),)
-        replace_fields(plan.method, hints=hints).check()  # the paper's method refuses it
-        return hints, Path(given)
-    out = Path(plan.out)
-    if plan.method.name == PAPER or not out.is_file():
-        return None
-    try:
-        old = load_gait(out, config, online=False)
-        stored = None if old.reward is None else reward_from_dict(old.reward, str(out))
-    except HsagaitError:
-        return None  # the search replaces it (keeping it in .history/); no hint from it
-    if old.legs is None or stored is None or not stored.same_as(plan.reward):
-        return None
-    if set(old.legs) != set(plan.legs):
-        return None
-    return (dict(old.legs),), out
+        hint = Hint(dict(gait.legs), Path(given))
+        replace_fields(plan.method, hints=(hint.pairs,)).check()  # the paper's method refuses
+        return (hint,)
+    if plan.method.name == PAPER:
+        return ()
+    return folder_hints(config, plan.reward, Path(plan.out))
 
 
 def _label(
@@ -516,7 +506,7 @@ def resume_plan(
         )
     if hint is not None or not use_hint:
         name = "hint" if hint is not None else "no_hint"
-        logged_hint = f"the hint {h.path(h.hint_source)}" if h.hint_source else "no hint"
+        logged_hint = f"the hints {', '.join(h.hint_sources)}" if h.hint_sources else "no hint"
         raise SearchError(
             f"{{{name}}}: the log {logged.path} was started with {logged_hint}; {KEPT} "
             f"(drop {{{name}}})",

@@ -1,0 +1,112 @@
+"""First guesses for the model search: gaits that walked before (docs/search.md, "Hints").
+
+The gait already at the output path, when it was searched for the same reward, and the
+robot's mirror images (the config's ``symmetry``) of the gaits beside it. A gait searched
+for turn-right, reflected across the body's x axis (legs A <-> B, C <-> D, tilt left <->
+right), is what the mirrored robot would turn left with; a backward gait turned half a turn
+is a forward one. On a real robot the legs differ, so an image is a first guess (one
+evaluation), not an answer: on the benchmark's robots the images of the shipped library
+score from a twentieth to more than the best gait known (docs/search.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from dataclasses import replace as replace_fields
+from pathlib import Path
+
+from hsagait.config import RobotConfig, Symmetry
+from hsagait.errors import HsagaitError
+from hsagait.gait import Pair, load_gait
+from hsagait.reward import PRESETS, Reward, preset, reward_from_dict
+
+Pairs = dict[str, Pair]
+
+
+@dataclass(frozen=True)
+class Hint:
+    """A gait to try early: ``pairs``, from ``file``, seen through mirror image ``image``
+    (None: the gait as it is)."""
+
+    pairs: Pairs
+    file: Path
+    image: str | None = None
+
+    def describe(self) -> str:
+        """The file, and the image it was seen through: ``gaits/turn-right.yaml (mirror)``."""
+        return str(self.file) if self.image is None else f"{self.file} ({self.image})"
+
+
+def images(config: RobotConfig) -> tuple[Symmetry, ...]:
+    """The robot's mirror images: each one its config names and, with two, both in turn."""
+    found = list(config.symmetries)
+    if len(found) == 2:
+        found.append(found[0].then(found[1]))
+    return tuple(found)
+
+
+def image_pairs(pairs: Pairs, image: Symmetry) -> Pairs:
+    """The gait the imaged robot plays for ``pairs``: each leg's pair, renamed, on its image."""
+    return {
+        image.legs[leg]: (image.primitives[a], image.primitives[b]) for leg, (a, b) in pairs.items()
+    }
+
+
+def image_reward(reward: Reward, image: Symmetry) -> Reward:
+    """The reward whose best gait, imaged, is best for ``reward``: the signed coefficients
+    (a, b, c) change as ``image`` changes the velocity; the drift penalties do not."""
+    sx, sy, sth = image.signs
+    return replace_fields(
+        reward,
+        name=f"{reward.name} ({image.name})",
+        a=reward.a * sx,
+        b=reward.b * sy,
+        c=reward.c * sth,
+    )
+
+
+def searched_gait(path: Path, config: RobotConfig) -> tuple[Pairs, Reward] | None:
+    """The pairs and reward of the searched gait at ``path`` for this robot's legs, or None
+    (no file, a file that does not load, raw steps, no reward, other legs)."""
+    if not path.is_file():
+        return None
+    try:
+        gait = load_gait(path, config, online=False)
+        stored = None if gait.reward is None else reward_from_dict(gait.reward, str(path))
+    except HsagaitError:
+        return None
+    if gait.legs is None or stored is None or set(gait.legs) != set(config.legs):
+        return None
+    return dict(gait.legs), stored
+
+
+def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, ...]:
+    """The hints for a search for ``reward`` writing ``out``: the gait at ``out`` when it was
+    searched for the same reward, then for each mirror image one gait in ``out``'s folder whose
+    reward is that image of ``reward`` (``out`` first, then the file named after that
+    reward's preset, then the others by name), seen through the image; no gait twice."""
+    hints: list[Hint] = []
+    own = searched_gait(out, config)
+    if own is not None and own[1].same_as(reward):
+        hints.append(Hint(own[0], out))
+    folder = out.parent
+    others = (
+        sorted(p for p in folder.glob("*.yaml") if p.name != out.name) if folder.is_dir() else []
+    )
+    for image in images(config):
+        wanted = image_reward(reward, image)
+        named = [p for p in others if p.stem == _preset_name(wanted)]
+        for path in [out, *named, *(p for p in others if p not in named)]:
+            found = searched_gait(path, config)
+            if found is None or not found[1].same_as(wanted):
+                continue
+            pairs = image_pairs(found[0], image)
+            if all(h.pairs != pairs for h in hints):
+                hints.append(Hint(pairs, path, image.name))
+            break
+    return tuple(hints)
+
+
+def _preset_name(reward: Reward) -> str | None:
+    """The preset with these coefficients, if one has them."""
+    return next((name for name in PRESETS if preset(name).same_as(reward)), None)

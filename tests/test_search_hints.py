@@ -1,0 +1,155 @@
+"""The robot's mirror images (config ``symmetry``) and the hints they make of a gait folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hsagait.config import RobotConfig, load_config
+from hsagait.errors import ConfigError
+from hsagait.gait import gait_from_pairs, save_gait
+from hsagait.reward import preset
+from hsagait.search.hints import folder_hints, image_pairs, image_reward, images
+
+# A gait whose every leg differs, so that each image moves something.
+GAIT = {
+    "A": ("tilt_left", "extend"),
+    "B": ("tilt_front", "contract"),
+    "C": ("neutral", "tilt_back"),
+    "D": ("tilt_right", "tilt_left"),
+}
+
+
+def _config(tmp_path: Path, text: str) -> RobotConfig:
+    path = tmp_path / "robot.yaml"
+    path.write_text(text)
+    return load_config(path)
+
+
+def test_the_packaged_robot_has_two_images_and_their_composition(config: RobotConfig) -> None:
+    mirror, rotate, both = images(config)
+    assert (mirror.name, rotate.name, both.name) == ("mirror", "rotate", "mirror+rotate")
+    # reflected across the body x axis: A front-left <-> B front-right, tilts left <-> right
+    assert image_pairs(GAIT, mirror) == {
+        "B": ("tilt_right", "extend"),
+        "A": ("tilt_front", "contract"),
+        "D": ("neutral", "tilt_back"),
+        "C": ("tilt_left", "tilt_right"),
+    }
+    # half a turn: A <-> C, B <-> D, every tilt to the opposite side
+    assert image_pairs(GAIT, rotate) == {
+        "C": ("tilt_right", "extend"),
+        "D": ("tilt_back", "contract"),
+        "A": ("neutral", "tilt_front"),
+        "B": ("tilt_left", "tilt_right"),
+    }
+    assert image_pairs(GAIT, both) == image_pairs(image_pairs(GAIT, mirror), rotate)
+    for image in (mirror, rotate, both):
+        assert image_pairs(image_pairs(GAIT, image), image) == GAIT  # an image maps back
+
+
+@pytest.mark.parametrize(
+    ("reward", "image", "expected"),
+    [
+        ("turn-left", "mirror", "turn-right"),
+        ("left", "mirror", "right"),
+        ("forward", "mirror", "forward"),
+        ("forward", "rotate", "backward"),
+        ("turn-left", "rotate", "turn-left"),
+        ("right", "rotate", "left"),
+        ("forward", "mirror+rotate", "backward"),
+        ("left", "mirror+rotate", "left"),
+        ("turn-right", "mirror+rotate", "turn-left"),
+    ],
+)
+def test_an_image_of_a_preset_reward_is_the_preset_it_mirrors(
+    config: RobotConfig, reward: str, image: str, expected: str
+) -> None:
+    by_name = {i.name: i for i in images(config)}
+    assert image_reward(preset(reward), by_name[image]).same_as(preset(expected))
+
+
+def _write(folder: Path, config: RobotConfig, name: str, reward: str, pairs: dict) -> None:  # type: ignore[type-arg]
+    save_gait(
+        gait_from_pairs(config, pairs, name=name, reward=preset(reward).to_dict()),
+        folder / f"{name}.yaml",
+    )
+
+
+def test_folder_hints_are_the_own_gait_then_one_image_each(
+    tmp_path: Path, config: RobotConfig
+) -> None:
+    mirror, rotate, both = images(config)
+    other = {leg: ("extend", "tilt_front") for leg in config.legs}
+    _write(tmp_path, config, "turn-left", "turn-left", GAIT)
+    _write(tmp_path, config, "turn-right", "turn-right", other)
+    _write(tmp_path, config, "spare", "turn-right", GAIT)  # also turn-right, not preferred
+    (tmp_path / "broken.yaml").write_text("legs: [oops\n")  # skipped, not an error
+    hints = folder_hints(config, preset("turn-left"), tmp_path / "turn-left.yaml")
+    assert [h.describe() for h in hints] == [
+        f"{tmp_path}/turn-left.yaml",
+        f"{tmp_path}/turn-right.yaml (mirror)",  # named after the preset: first
+        f"{tmp_path}/turn-left.yaml (rotate)",
+        f"{tmp_path}/turn-right.yaml (mirror+rotate)",
+    ]
+    assert [h.pairs for h in hints] == [
+        GAIT,
+        image_pairs(other, mirror),
+        image_pairs(GAIT, rotate),
+        image_pairs(other, both),
+    ]
+    # a new file: the images of the gaits beside it; a gait twice (every leg alike) once
+    _write(
+        tmp_path,
+        config,
+        "turn-right",
+        "turn-right",
+        {leg: ("extend", "extend") for leg in config.legs},
+    )
+    fresh = folder_hints(config, preset("turn-left"), tmp_path / "new.yaml")
+    assert [h.describe() for h in fresh] == [
+        f"{tmp_path}/turn-right.yaml (mirror)",
+        f"{tmp_path}/turn-left.yaml (rotate)",
+    ]
+    assert folder_hints(config, preset("forward"), tmp_path / "forward.yaml") == ()
+
+
+def test_a_robot_without_images_gets_the_own_gait_only(tmp_path: Path) -> None:
+    config = _config(tmp_path, "symmetry: {mirror: null, rotate: null}\n")
+    assert images(config) == ()
+    _write(tmp_path, config, "turn-left", "turn-left", GAIT)
+    _write(tmp_path, config, "turn-right", "turn-right", GAIT)
+    hints = folder_hints(config, preset("turn-left"), tmp_path / "turn-left.yaml")
+    assert [h.pairs for h in hints] == [GAIT]
+    one = _config(tmp_path, "symmetry: {rotate: null}\n")
+    assert [i.name for i in images(one)] == ["mirror"]
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "symmetry: {mirror: {legs: {A: C}}}\n",
+            "field 'symmetry.mirror.legs.A': A -> C but C -> D: an image must map back "
+            "(A -> C -> A)",
+        ),
+        (
+            "symmetry: {mirror: {legs: {A: E}}}\n",
+            "field 'symmetry.mirror.legs.A': unknown leg 'E'",
+        ),
+        (
+            "symmetry: {rotate: {primitives: {extend: stretch}}}\n",
+            "field 'symmetry.rotate.primitives.extend': unknown primitive 'stretch'",
+        ),
+        ("symmetry: {flip: null}\n", "field 'symmetry.flip': unknown image"),
+        ("symmetry: {mirror: {legs: {}, turns: 1}}\n", "field 'symmetry.mirror.turns'"),
+        ("symmetry: [mirror]\n", "field 'symmetry': expected a mapping (mirror, rotate)"),
+    ],
+)
+def test_a_bad_symmetry_is_refused_with_the_field_named(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    with pytest.raises(ConfigError) as info:
+        _config(tmp_path, text)
+    assert message in str(info.value), str(info.value)
