@@ -121,12 +121,20 @@ def test_the_anchored_refinement_starts_from_a_gait_measured_twice(config) -> No
     steady = {leg: ("tilt_left", "tilt_right") for leg in config.legs}
     scores = [(freak, [3.0, -3.0]), (steady, [1.0])]
     reward, tried = _counted(scores)
+    events: list = []  # type: ignore[type-arg]
     result = model_search(
-        reward, names, start, config.legs, budget=40, seed=0, hints=(freak, steady)
+        reward, names, start, config.legs, budget=40, seed=0, hints=(freak, steady),
+        observer=events.append,
     )  # fmt: skip
     assert tried[1] == freak and tried[2] == steady  # the hints, first
     assert tried[20] == freak and tried[21] == steady  # measured again at the hand-over
     assert result.pairs == steady
+    # the best reported is a mean, not a stale maximum: the lucky 3 until the hand-over,
+    # then the steady gait, with its spread and measurements
+    assert events[19].best_reward == 3.0 and events[19].best_spread is None
+    last = events[-1]
+    assert last.best_pairs == steady and last.best_reward == 1.0
+    assert last.best_spread == 0.0 and last.best_count >= 2
     reward, tried = _counted(scores)
     old = model_search(
         reward, names, start, config.legs, budget=40, seed=0, hints=(freak, steady),

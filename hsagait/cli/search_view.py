@@ -143,6 +143,8 @@ class SearchProgress:
             detail = f"{where} {a}>{b} best {event.best_reward:+.4f}"
         else:  # another method: its phase, the reward just measured and the best mean
             detail = f"{event.phase} {event.result.reward:+.4f} best {event.best_reward:+.4f}"
+            if event.best_spread is not None:
+                detail += f" ±{event.best_spread:.4f} ({event.best_count}x)"
         self.progress.update(self.task, completed=event.number + 1, detail=detail)
 
     def observer(self, view: View | None) -> Callable[[SearchEvent], None]:

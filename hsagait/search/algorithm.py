@@ -61,6 +61,9 @@ class SearchEvent:
     best_pairs: Pairs
     improved: bool
     phase: str = "tree"  # Algorithm 1's tree search; other methods name their own phases
+    # The model method's best gait is a mean: its sample standard deviation and measurements
+    best_spread: float | None = None
+    best_count: int = 1
 
 
 @dataclass(frozen=True)

@@ -201,6 +201,16 @@ def model_search(
     start_reward: float | None = None
     count = [0]
 
+    def anchor() -> str | None:
+        """The gait with the best mean among those measured at least twice."""
+        twice = [key for key, rewards in seen.items() if len(rewards) >= TWICE]
+        return max(twice, key=lambda key: statistics.fmean(seen[key])) if twice else None
+
+    def shown() -> str:
+        """The best gait so far, as reported: the best measured twice (the anchored rule's
+        own), else the best single measurement; its mean, not a stale maximum."""
+        return anchor() or max(seen, key=lambda key: statistics.fmean(seen[key]))
+
     def evaluate_and_report(pairs: Pairs, phase: str, leg: str, candidate: Pair) -> float:
         result = evaluate(pairs)
         reward = float(result.reward)
@@ -212,6 +222,7 @@ def model_search(
         if improved:
             best.reward, best.pairs = mean, dict(pairs)
         if observer is not None:
+            top = shown()
             observer(
                 SearchEvent(
                     round=0,
@@ -222,10 +233,12 @@ def model_search(
                     candidate=candidate,
                     pairs=dict(pairs),
                     result=result,
-                    best_reward=best.reward,
-                    best_pairs=dict(best.pairs),
+                    best_reward=statistics.fmean(seen[top]),
+                    best_pairs=dict(gaits[top]),
                     improved=improved,
                     phase=phase,
+                    best_spread=statistics.stdev(seen[top]) if len(seen[top]) > 1 else None,
+                    best_count=len(seen[top]),
                 )
             )
         count[0] += 1
@@ -252,12 +265,6 @@ def model_search(
     # measured before is judged by its mean) and keep the best of the sweep once a second
     # measurement confirms it, in a new leg order each sweep, until the budget is spent.
     anchored = sweep == ANCHORED
-
-    def anchor() -> str | None:
-        """The gait with the best mean among those measured at least twice."""
-        twice = [key for key, rewards in seen.items() if len(rewards) >= TWICE]
-        return max(twice, key=lambda key: statistics.fmean(seen[key])) if twice else None
-
     if anchored:
         # Start from a gait measured twice: the best by mean is measured again until it is
         # one (a gait measured once at its luckiest does not become the starting point).
