@@ -385,20 +385,23 @@ def test_a_hint_is_measured_right_after_the_start_gait(config) -> None:  # type:
     assert hint not in tried  # without the hint, three evaluations do not stumble on it
 
 
-@pytest.mark.parametrize("interrupt_at", [1, 2, 120])
+@pytest.mark.parametrize("interrupt_at", [1, 2, 76, 120])
 def test_a_hinted_search_interrupted_then_resumed_equals_uninterrupted(
     tmp_path: Path,
     config,
     interrupt_at: int,  # type: ignore[no-untyped-def]
 ) -> None:
+    """Two hints (as the mirror images give); 76: at the anchored hand-over, where the best
+    explored gaits are measured again (75 explored of 150)."""
     hint = {leg: ("tilt_front", "extend") for leg in config.legs}
-    method = MethodSettings(MODEL, seed=1, budget=150, hints=(hint,))
+    image = {leg: ("tilt_back", "extend") for leg in config.legs}
+    method = MethodSettings(MODEL, seed=1, budget=150, hints=(hint, image))
     reference = run_search(transition_rig(), make_plan(tmp_path / "ref", config, method))
     plan = make_plan(tmp_path / "cut", config, method)
     with pytest.raises(KeyboardInterrupt):
         run_search(transition_rig(interrupt_at=interrupt_at), plan)
     log = read_log(plan.log)
-    assert log.header.hints == (hint,)
+    assert log.header.hints == (hint, image)
     resumed = SearchPlan.from_log(log)
     assert resumed.method == method
     outcome = run_search(transition_rig(), resumed, resume=log)
@@ -407,6 +410,7 @@ def test_a_hinted_search_interrupted_then_resumed_equals_uninterrupted(
         e["gait"] for e in evaluations(reference.log)
     ]
     assert evaluations(plan.log)[1]["gait"] == {k: list(v) for k, v in hint.items()}
+    assert evaluations(plan.log)[2]["gait"] == {k: list(v) for k, v in image.items()}
 
 
 def _write_searched(path: Path, config, reward: str) -> dict:  # type: ignore[no-untyped-def]
