@@ -479,9 +479,31 @@ def load_config(path: Path | None = None, *, search_cwd: bool = True) -> RobotCo
     user = find_user_config(path) if (path is not None or search_cwd) else None
     source = str(default_path)
     if user is not None:
-        data = merge(data, read_config_file(user))
+        override = read_config_file(user)
+        packaged = data
+        data = merge(data, override)
+        data["symmetry"] = _merged_symmetry(packaged, override)
         source = str(user)
     return parse_config(data, source)
+
+
+def _merged_symmetry(packaged: dict[str, Any], override: dict[str, Any]) -> Any:
+    """The ``symmetry`` a user config gets: each image it names replaces the packaged one
+    whole (a map is a permutation: merging two key by key would mix them; null drops it);
+    and the packaged images, which name the packaged legs and primitives, are left out when
+    the user config renames either without giving its own."""
+    base = copy.deepcopy(packaged.get("symmetry"))
+    mine = override.get("symmetry", {})
+    if "symmetry" in override and not isinstance(mine, dict):
+        return copy.deepcopy(mine)  # null (no images), or a wrong type the parser refuses
+    renamed = ("legs" in override and override["legs"] != packaged.get("legs")) or (
+        isinstance(override.get("primitives"), dict)
+        and set(override["primitives"]) != set(packaged.get("primitives") or {})
+    )
+    if renamed or not isinstance(base, dict):
+        base = {}
+    base.update(copy.deepcopy(mine))
+    return base
 
 
 def read_config_file(path: Path, *, missing_ok: bool = False) -> dict[str, Any]:
@@ -670,12 +692,20 @@ def _symmetries(
         if spec is None:
             continue
         where = f"symmetry.{name}"
-        spec = r.keys(spec, where, ("legs", "primitives"))
+        if not isinstance(spec, dict):
+            raise r.fail(where, f"expected a mapping (legs, primitives), got {_show(spec)}")
+        for key in spec:
+            if key not in ("legs", "primitives"):
+                raise r.fail(
+                    f"{where}.{key}",
+                    f"unknown field{did_you_mean(str(key), ('legs', 'primitives'))}; "
+                    "allowed: legs, primitives",
+                )
         images.append(
             Symmetry(
                 name,
-                _image_map(r, spec["legs"], f"{where}.legs", legs, "leg"),
-                _image_map(r, spec["primitives"], f"{where}.primitives", names, "primitive"),
+                _image_map(r, spec.get("legs"), f"{where}.legs", legs, "leg"),
+                _image_map(r, spec.get("primitives"), f"{where}.primitives", names, "primitive"),
                 SYMMETRY_SIGNS[name],
             )
         )
@@ -685,9 +715,10 @@ def _symmetries(
 def _image_map(
     r: _Reader, raw: Any, where: str, items: tuple[str, ...], kind: str
 ) -> dict[str, str]:
-    """``raw`` (a mapping of some of ``items`` to others) completed with the identity, refused
-    unless it maps back onto itself."""
-    raw = raw or {}
+    """``raw`` (a mapping of some of ``items`` to others) completed with each named pair's
+    way back (``A: B`` maps B to A too) and the identity, refused unless it maps back."""
+    if raw is None:
+        raw = {}
     if not isinstance(raw, dict):
         raise r.fail(where, f"expected a mapping {kind} -> {kind}, got {_show(raw)}")
     full = {item: item for item in items}
@@ -697,9 +728,13 @@ def _image_map(
                 raise r.fail(
                     f"{where}.{key}",
                     f"unknown {kind} '{item}'{did_you_mean(str(item), items)}; "
-                    f"{kind}s are {choices(items)}",
+                    f"{kind}s are {choices(items)} (map this robot's own, or set "
+                    f"{where.rsplit('.', 1)[0]}: null)",
                 )
         full[str(key)] = str(value)
+    for key, value in raw.items():
+        if value not in raw:
+            full[str(value)] = str(key)  # the way back, when not named
     for key, value in full.items():
         if full[value] != key:
             raise r.fail(

@@ -126,12 +126,53 @@ def test_a_robot_without_images_gets_the_own_gait_only(tmp_path: Path) -> None:
     assert [i.name for i in images(one)] == ["mirror"]
 
 
+def test_a_user_config_gets_whole_images_and_none_for_renamed_legs(tmp_path: Path) -> None:
+    # an image the user names replaces the packaged one whole (not merged key by key)
+    turned = _config(tmp_path, "symmetry: {rotate: {legs: {A: C}}}\n")  # C -> A implied
+    rotate = next(i for i in images(turned) if i.name == "rotate")
+    assert rotate.legs == {"A": "C", "B": "B", "C": "A", "D": "D"}
+    assert rotate.primitives["tilt_left"] == "tilt_left"
+    assert [i.name for i in images(turned)][:2] == ["mirror", "rotate"]  # mirror kept
+    # other leg names: the packaged images (which name A-D) are left out, not refused
+    renamed = _config(tmp_path, "legs: [FL, FR, BR, BL]\n")
+    assert images(renamed) == ()
+    own = _config(
+        tmp_path,
+        "legs: [FL, FR, BR, BL]\nsymmetry: {mirror: {legs: {FL: FR, BL: BR}, "
+        "primitives: {tilt_left: tilt_right}}}\n",
+    )
+    assert [i.name for i in images(own)] == ["mirror"]
+    assert images(own)[0].legs == {"FL": "FR", "FR": "FL", "BR": "BL", "BL": "BR"}
+    # the same primitive names with other states (a calibration) keep the images
+    same = _config(tmp_path, "primitives: {neutral: [0.5, 0.5, 0.5, 0.5], extend: [1, 0, 1, 0], "
+                   "contract: [0, 1, 0, 1], tilt_front: [0, 1, 1, 0], tilt_back: [1, 0, 0, 1], "
+                   "tilt_left: [0, 0, 0.9, 0.9], tilt_right: [0.9, 0.9, 0, 0]}\n")  # fmt: skip
+    assert len(images(same)) == 3
+
+
+def test_a_custom_reward_finds_its_image(tmp_path: Path, config: RobotConfig) -> None:
+    """A gait searched for a=1 b=-0.3 (forward, bearing right), mirrored, is a hint for
+    a=1 b=0.3; turned half a turn, for a=-1 b=0.3."""
+    from hsagait.reward import Reward
+
+    right_ish = Reward("custom", a=1.0, b=-0.3, f=-0.1)
+    save_gait(
+        gait_from_pairs(config, GAIT, name="mine", reward=right_ish.to_dict()),
+        tmp_path / "mine.yaml",
+    )
+    left_ish = Reward("custom", a=1.0, b=0.3, f=-0.1)
+    hints = folder_hints(config, left_ish, tmp_path / "new.yaml")
+    assert [h.describe() for h in hints] == [f"{tmp_path}/mine.yaml (mirror)"]
+    back = folder_hints(config, Reward("custom", a=-1.0, b=0.3, f=-0.1), tmp_path / "b.yaml")
+    assert [h.describe() for h in back] == [f"{tmp_path}/mine.yaml (rotate)"]
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
         (
-            "symmetry: {mirror: {legs: {A: C}}}\n",
-            "field 'symmetry.mirror.legs.A': A -> C but C -> D: an image must map back "
+            "symmetry: {mirror: {legs: {A: C, C: B}}}\n",
+            "field 'symmetry.mirror.legs.A': A -> C but C -> B: an image must map back "
             "(A -> C -> A)",
         ),
         (
@@ -145,6 +186,12 @@ def test_a_robot_without_images_gets_the_own_gait_only(tmp_path: Path) -> None:
         ("symmetry: {flip: null}\n", "field 'symmetry.flip': unknown image"),
         ("symmetry: {mirror: {legs: {}, turns: 1}}\n", "field 'symmetry.mirror.turns'"),
         ("symmetry: [mirror]\n", "field 'symmetry': expected a mapping (mirror, rotate)"),
+        ("symmetry: {mirror: {legs: [], primitives: {}}}\n", "field 'symmetry.mirror.legs'"),
+        (
+            "legs: [FL, FR, BR, BL]\nsymmetry: {rotate: {legs: {A: C}, primitives: {}}}\n",
+            "unknown leg 'A'; legs are 'FL', 'FR', 'BR' or 'BL' (map this robot's own, or "
+            "set symmetry.rotate: null)",
+        ),
     ],
 )
 def test_a_bad_symmetry_is_refused_with_the_field_named(

@@ -29,8 +29,10 @@ leg_primitives: {}    # e.g. {B: {tilt_front: [1, 0, 0, 1], tilt_back: [0, 1, 1,
 # first guesses (docs/search.md, "Hints"): `mirror` reflects the robot across its body x
 # axis (left and right swap: A front-left <-> B front-right, D back-left <-> C back-right),
 # `rotate` turns it half a turn about the vertical (front and back swap, and left and
-# right). Each maps legs and primitives (those not named map to themselves) and must map
-# back onto itself; null leaves one out (a robot that is not symmetric that way).
+# right). Each maps legs and primitives (A: B maps B to A too; those not named map to
+# themselves); null leaves one out (a robot that is not symmetric that way). An image a
+# user config names replaces this one whole; a user config with other leg or primitive
+# names and no images of its own has none.
 symmetry:
   mirror:
     legs: {A: B, B: A, C: D, D: C}
