@@ -432,7 +432,8 @@ def test_the_output_files_gait_is_the_default_hint(tmp_path: Path, config, monke
 
     hinted = plan(reward="forward")
     # its mirror image is the same gait (every leg alike), so it is tried once
-    assert hinted.method.hints == (pairs,) and hinted.hint_sources == ("gaits/forward.yaml",)
+    g = f"{tmp_path}/gaits"  # the sources are absolute
+    assert hinted.method.hints == (pairs,) and hinted.hint_sources == (f"{g}/forward.yaml",)
     assert plan(reward="forward", use_hint=False).method.hints == ()
     assert plan(reward="forward", settings=RunSettings(method=PAPER)).method.hints == ()
     # left.yaml was searched for 'right': not left's own hint, but its mirror image is one,
@@ -440,13 +441,13 @@ def test_the_output_files_gait_is_the_default_hint(tmp_path: Path, config, monke
     left = plan(reward="left")
     turned = {leg: ("tilt_front", "extend") for leg in config.legs}
     assert left.method.hints == (pairs, turned)
-    assert left.hint_sources == ("gaits/left.yaml (mirror)", "gaits/left.yaml (rotate)")
+    assert left.hint_sources == (f"{g}/left.yaml (mirror)", f"{g}/left.yaml (rotate)")
     # no backward.yaml: forward's gait turned half a turn
     backward = plan(reward="backward")
     assert backward.method.hints == (turned,)
-    assert backward.hint_sources == ("gaits/forward.yaml (rotate)",)
+    assert backward.hint_sources == (f"{g}/forward.yaml (rotate)",)
     given = plan(reward="backward", hint=Path("gaits/left.yaml"))  # given: that gait only
-    assert given.method.hints == (pairs,) and given.hint_sources == ("gaits/left.yaml",)
+    assert given.method.hints == (pairs,) and given.hint_sources == (f"{g}/left.yaml",)
     (tmp_path / "gaits" / "forward.yaml").write_text("legs: [oops\n")
     assert plan(reward="forward").method.hints == ()  # unreadable: replaced, not a hint
 
@@ -490,10 +491,11 @@ def test_the_cli_says_which_gait_it_tries_first_and_a_resume_keeps_it(
     sources = "gaits/forward.yaml, gaits/forward.yaml (mirror)"
     assert f"the model tries the gaits of {sources} early" in result.stdout
     header = json.loads(Path("b.jsonl").read_text().splitlines()[0])
-    assert header["hint_sources"] == sources.split(", ") and len(header["hints"]) == 2
+    assert header["hint_sources"] == [f"{tmp_path}/{s}" for s in sources.split(", ")]
+    assert len(header["hints"]) == 2
     unfinished = Path("b.jsonl").read_text().splitlines()[:4]
     Path("b.jsonl").write_text("\n".join(unfinished) + "\n")
     one_line_error(
         run("--config", "truth.yaml", "search", "--resume", "b.jsonl", "--no-hint"),
-        r"--no-hint: the log b.jsonl was started with the hints gaits/forward.yaml, gaits/fo",
+        r"--no-hint: the log b.jsonl was started with the hints /.*/gaits/forward.yaml, /.*",
     )

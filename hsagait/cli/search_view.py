@@ -3,6 +3,7 @@ and the table closing ``--reward all``."""
 
 from __future__ import annotations
 
+import os
 import shlex
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -66,8 +67,10 @@ def heading(plan: SearchPlan) -> None:
     )
     if plan.hint_sources:
         what = "the gait" if len(plan.hint_sources) == 1 else "the gaits"
+        here = str(Path.cwd()) + os.sep  # the sources are absolute; shown from here
+        shown = [s[len(here) :] if s.startswith(here) else s for s in plan.hint_sources]
         common.console.print(
-            f"the model tries {what} of {', '.join(plan.hint_sources)} early (one evaluation "
+            f"the model tries {what} of {', '.join(shown)} early (one evaluation "
             "each; --no-hint searches from scratch)",
             markup=False,
             soft_wrap=True,

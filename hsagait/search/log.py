@@ -103,7 +103,8 @@ class LogHeader:
     method_seed: int = 0
     budget: int | None = None  # evaluations, when given; else rounds x 196
     hints: tuple[Pairs, ...] = ()  # gaits the model measured first (after the start gait)
-    # where each hint came from: a gait file, and the mirror image it was seen through
+    # where each hint came from: a gait file (absolute) and the mirror image it was seen
+    # through, as hints.Hint.describe() writes it
     hint_sources: tuple[str, ...] = ()
     # The model's refinement sweep rule (methods.SWEEPS; a log without it predates the field)
     sweep: str = ANCHORED

@@ -324,7 +324,9 @@ def new_plans(
             plan = replace_fields(
                 plan,
                 method=replace_fields(plan.method, hints=tuple(h.pairs for h in found)),
-                hint_sources=tuple(h.describe() for h in found),
+                hint_sources=tuple(
+                    replace_fields(h, file=h.file.absolute()).describe() for h in found
+                ),
             )
         plans.append(replace_fields(plan, created=made))
     return plans
