@@ -45,7 +45,11 @@ def plot_search(log: SearchLog, path: Path) -> Path | None:
             value = ev.best_reward if ev.best_reward is not None else max(running, ev.reward)
             running = max(running, value)
             best.append(value)
-        ax.step([ev.n for ev in evaluations], best, "k-", where="post", lw=1.2, label="best so far")
+        # Algorithm 1 keeps its best single reward; the model method its best gait's mean
+        # (the best measured twice once there is one), which can fall as it is measured again
+        model = any(ev.phase != "tree" for ev in evaluations)
+        label = "best gait's mean so far" if model else "best so far"
+        ax.step([ev.n for ev in evaluations], best, "k-", where="post", lw=1.2, label=label)
         repeats: dict[str, list[tuple[int, float]]] = {}
         for ev in evaluations:
             repeats.setdefault(json.dumps(ev.pairs, sort_keys=True), []).append((ev.n, ev.reward))
