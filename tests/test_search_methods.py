@@ -160,6 +160,25 @@ def test_the_anchored_refinement_goes_back_to_a_better_gait_measured_twice(confi
     assert old.pairs != start and old.pairs["A"][0] == names[3]
 
 
+def test_the_anchored_result_is_the_best_gait_measured_twice_when_the_budget_ends(config) -> None:  # type: ignore[no-untyped-def]
+    """The start gait scores 1 always; its neighbour (leg D's first step changed) 3 twice,
+    then -10. The first pass's D step 0 sweep takes the neighbour; the budget (110) ends in
+    the pass's last step (D step 1), whose sweep measured the neighbour at -10 first: no next
+    sweep goes back, so the result is the start gait (mean 1 over many measurements), where
+    the confirmed rule, and the anchored one before this check, returned the neighbour."""
+    names = config.primitive_names
+    start = neutral_pairs(config)
+    fading = {**start, "D": (names[3], start["D"][1])}
+    scores = [(start, [1.0]), (fading, [3.0, 3.0, -10.0])]
+    reward, tried = _counted(scores)
+    result = model_search(reward, names, start, config.legs, budget=110, seed=0)
+    assert sum(t == fading for t in tried) == 3  # taken, then measured at -10
+    assert result.pairs == start and result.reward == 1.0
+    reward, _ = _counted(scores)
+    old = model_search(reward, names, start, config.legs, budget=110, seed=0, sweep=CONFIRMED)
+    assert old.pairs == fading
+
+
 def _lucky_sweep(config, sweep: str, steady: bool, budget: int = 20):  # type: ignore[no-untyped-def]
     """A model search from all-neutral over a flat reward (0) where one gait, leg A's first
     step changed to the fourth primitive, scores 1 at first and then 1 (``steady``) or -10:

@@ -14,8 +14,9 @@
   the robot cannot meet again nor moves the gait. The refinement is *anchored* (the
   ``anchored`` sweep rule, the default): it starts from the best gait by mean among those
   measured at least twice (the best explored gait is measured again until the best by mean
-  has two measurements), and each sweep starts from the best such gait when its mean beats
-  the current gait's, so a gait whose one good measurement was luck is left for a better one.
+  has two measurements), each sweep starts from the best such gait when its mean beats the
+  current gait's, and so does the result when the budget ends, so a gait whose one good
+  measurement was luck is left for a better one.
   ``hints`` (gaits that walked before: the gait already at the output path when it was
   searched for the same reward, and the robot's mirror images of the gaits beside it,
   :mod:`hsagait.search.hints`) are measured right after the start gait, as the model's
@@ -337,6 +338,17 @@ def model_search(
                 current[leg][step] = winner
         sweeps += 1
     chosen = {leg: (v[0], v[1]) for leg, v in current.items()}
+    if anchored:
+        # As a next sweep would: when the budget ends in the last step of a pass just after
+        # the current gait's mean fell, the result is the best gait measured twice.
+        back = anchor()
+        here_key = _key(chosen)
+        if (
+            back is not None
+            and here_key in seen
+            and statistics.fmean(seen[back]) > statistics.fmean(seen[here_key])
+        ):
+            chosen = dict(gaits[back])
     return SearchResult(
         (
             RoundResult(
