@@ -143,15 +143,21 @@ def test_the_anchored_refinement_starts_from_a_gait_measured_twice(config) -> No
     assert tried[20] == freak and old.pairs != steady
 
 
+def _fading(config, leg: str):  # type: ignore[no-untyped-def]
+    """Names, the all-neutral start gait (scores 1 always), and its neighbour with ``leg``'s
+    first step changed (3 twice, then -10), with the scores for :func:`_counted`."""
+    names = config.primitive_names
+    start = neutral_pairs(config)
+    fading = {**start, leg: (names[3], start[leg][1])}
+    return names, start, fading, [(start, [1.0]), (fading, [3.0, 3.0, -10.0])]
+
+
 def test_the_anchored_refinement_goes_back_to_a_better_gait_measured_twice(config) -> None:  # type: ignore[no-untyped-def]
     """The start gait scores 1 always; its neighbour (leg A's first step changed) scores 3
     twice, then -10. The first sweep takes the neighbour (confirmed), the second finds it
     fading and moves on to a gait scoring 0; the third sweep starts from the start gait
     again (measured four times, mean 1), where the confirmed rule stays at 0."""
-    names = config.primitive_names
-    start = neutral_pairs(config)
-    fading = {**start, "A": (names[3], start["A"][1])}
-    scores = [(start, [1.0]), (fading, [3.0, 3.0, -10.0])]
+    names, start, _, scores = _fading(config, "A")
     reward, _ = _counted(scores)
     result = model_search(reward, names, start, config.legs, budget=50, seed=0)
     assert result.pairs == start and result.reward == 1.0
@@ -166,10 +172,7 @@ def test_the_anchored_result_is_the_best_gait_measured_twice_when_the_budget_end
     the pass's last step (D step 1), whose sweep measured the neighbour at -10 first: no next
     sweep goes back, so the result is the start gait (mean 1 over many measurements), where
     the confirmed rule, and the anchored one before this check, returned the neighbour."""
-    names = config.primitive_names
-    start = neutral_pairs(config)
-    fading = {**start, "D": (names[3], start["D"][1])}
-    scores = [(start, [1.0]), (fading, [3.0, 3.0, -10.0])]
+    names, start, fading, scores = _fading(config, "D")
     reward, tried = _counted(scores)
     result = model_search(reward, names, start, config.legs, budget=110, seed=0)
     assert sum(t == fading for t in tried) == 3  # taken, then measured at -10

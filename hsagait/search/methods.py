@@ -202,15 +202,26 @@ def model_search(
     start_reward: float | None = None
     count = [0]
 
+    def average(key: str) -> float:
+        """The mean reward of the gait with key ``key``, over all its measurements."""
+        return statistics.fmean(seen[key])
+
     def anchor() -> str | None:
         """The gait with the best mean among those measured at least twice."""
         twice = [key for key, rewards in seen.items() if len(rewards) >= TWICE]
-        return max(twice, key=lambda key: statistics.fmean(seen[key])) if twice else None
+        return max(twice, key=average) if twice else None
+
+    def back_to(key: str) -> str | None:
+        """The anchor, when its mean beats that of the gait with key ``key`` (measured)."""
+        back = anchor()
+        if back is not None and key in seen and average(back) > average(key):
+            return back
+        return None
 
     def shown() -> str:
         """The best gait so far, as reported: the best measured twice (the anchored rule's
         own), else the best single measurement; its mean, not a stale maximum."""
-        return anchor() or max(seen, key=lambda key: statistics.fmean(seen[key]))
+        return anchor() or max(seen, key=average)
 
     def evaluate_and_report(pairs: Pairs, phase: str, leg: str, candidate: Pair) -> float:
         result = evaluate(pairs)
@@ -234,7 +245,7 @@ def model_search(
                     candidate=candidate,
                     pairs=dict(pairs),
                     result=result,
-                    best_reward=statistics.fmean(seen[top]),
+                    best_reward=average(top),
                     best_pairs=dict(gaits[top]),
                     improved=improved,
                     phase=phase,
@@ -270,7 +281,7 @@ def model_search(
         # Start from a gait measured twice: the best by mean is measured again until it is
         # one (a gait measured once at its luckiest does not become the starting point).
         while count[0] < budget:
-            top = max(seen, key=lambda key: statistics.fmean(seen[key]))
+            top = max(seen, key=average)
             if len(seen[top]) >= TWICE:
                 break
             evaluate_and_report(gaits[top], REFINE, "", ("", ""))
@@ -288,7 +299,7 @@ def model_search(
         return gait
 
     def mean(gait: Pairs) -> float:
-        return statistics.fmean(seen[_key(gait)])
+        return average(_key(gait))
 
     confirmed = sweep in (CONFIRMED, ANCHORED)
     sweeps = 0
@@ -298,13 +309,8 @@ def model_search(
                 if anchored:
                     # Back to the best gait measured twice when it beats the current one (whose
                     # mean fell as it was measured again).
-                    back = anchor()
-                    here_key = _key({lg: (v[0], v[1]) for lg, v in current.items()})
-                    if (
-                        back is not None
-                        and here_key in seen
-                        and statistics.fmean(seen[back]) > statistics.fmean(seen[here_key])
-                    ):
+                    back = back_to(_key({lg: (v[0], v[1]) for lg, v in current.items()}))
+                    if back is not None:
                         current = {lg: [a, b] for lg, (a, b) in gaits[back].items()}
                 tried: list[tuple[float, str]] = []
                 # The current choice first: a sweep the budget cuts short then still holds
@@ -341,13 +347,8 @@ def model_search(
     if anchored:
         # As a next sweep would: when the budget ends in the last step of a pass just after
         # the current gait's mean fell, the result is the best gait measured twice.
-        back = anchor()
-        here_key = _key(chosen)
-        if (
-            back is not None
-            and here_key in seen
-            and statistics.fmean(seen[back]) > statistics.fmean(seen[here_key])
-        ):
+        back = back_to(_key(chosen))
+        if back is not None:
             chosen = dict(gaits[back])
     return SearchResult(
         (
