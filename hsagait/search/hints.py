@@ -17,7 +17,7 @@ from pathlib import Path
 
 from hsagait.config import RobotConfig, Symmetry
 from hsagait.errors import HsagaitError
-from hsagait.gait import Pair, load_gait
+from hsagait.gait import Gait, Pair, load_gait
 from hsagait.reward import PRESETS, Reward, preset, reward_from_dict
 
 Pairs = dict[str, Pair]
@@ -65,17 +65,29 @@ def image_reward(reward: Reward, image: Symmetry) -> Reward:
     )
 
 
-def searched_gait(path: Path, config: RobotConfig) -> tuple[Pairs, Reward] | None:
-    """The pairs and reward of the searched gait at ``path`` for this robot's legs, or None
-    (no file, a file that does not load, raw steps, no reward, other legs)."""
+def gait_with_reward(
+    path: Path, config: RobotConfig, *, online: bool = True
+) -> tuple[Gait, Reward] | None:
+    """The gait at ``path`` and the reward it was searched for, or None (no file, a file that
+    does not load, no reward): a search's output file, which it replaces then."""
     if not path.is_file():
         return None
     try:
-        gait = load_gait(path, config, online=False)
+        gait = load_gait(path, config, online=online)
         stored = None if gait.reward is None else reward_from_dict(gait.reward, str(path))
     except HsagaitError:
         return None
-    if gait.legs is None or stored is None or set(gait.legs) != set(config.legs):
+    return None if stored is None else (gait, stored)
+
+
+def searched_gait(path: Path, config: RobotConfig) -> tuple[Pairs, Reward] | None:
+    """The pairs and reward of the searched gait at ``path`` for this robot's legs, or None
+    (no file, a file that does not load, raw steps, no reward, other legs)."""
+    found = gait_with_reward(path, config, online=False)
+    if found is None:
+        return None
+    gait, stored = found
+    if gait.legs is None or set(gait.legs) != set(config.legs):
         return None
     return dict(gait.legs), stored
 
@@ -86,7 +98,15 @@ def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, 
     reward is that image of ``reward`` (``out`` first, then the file named after that
     reward's preset, then the others by name), seen through the image; no gait twice."""
     hints: list[Hint] = []
-    own = searched_gait(out, config)
+    loaded: dict[Path, tuple[Pairs, Reward] | None] = {}
+
+    def searched(path: Path) -> tuple[Pairs, Reward] | None:
+        """:func:`searched_gait`, each file read once (every image looks at the folder)."""
+        if path not in loaded:
+            loaded[path] = searched_gait(path, config)
+        return loaded[path]
+
+    own = searched(out)
     if own is not None and own[1].same_as(reward):
         hints.append(Hint(own[0], out))
     folder = out.parent
@@ -97,7 +117,7 @@ def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, 
         wanted = image_reward(reward, image)
         named = [p for p in others if p.stem == _preset_name(wanted)]
         for path in [out, *named, *(p for p in others if p not in named)]:
-            found = searched_gait(path, config)
+            found = searched(path)
             if found is None or not found[1].same_as(wanted):
                 continue
             pairs = image_pairs(found[0], image)

@@ -25,14 +25,14 @@ from hsagait.gait import (
     Pair,
     Velocity,
     gait_from_pairs,
-    load_gait,
     save_gait,
     save_with_backup,
 )
 from hsagait.interfaces import NEUTRAL, Pose
-from hsagait.reward import Reward, reward_from_dict
+from hsagait.reward import Reward
 from hsagait.rig import Rig
 from hsagait.search.algorithm import RoundEvent, SearchEvent, SearchResult
+from hsagait.search.hints import gait_with_reward
 from hsagait.search.log import (
     DoneRecord,
     EvaluationRecord,
@@ -285,16 +285,8 @@ class KeptExisting:
 def _existing_gait(plan: SearchPlan, config: RobotConfig) -> Gait | None:
     """The gait at ``plan.out`` if it was searched for the same reward (else None: no file,
     unreadable, or another reward)."""
-    if not plan.out.is_file():
-        return None
-    try:
-        old = load_gait(plan.out, config)
-        stored = None if old.reward is None else reward_from_dict(old.reward, str(plan.out))
-    except HsagaitError:
-        return None
-    if stored is None or not stored.same_as(plan.reward):
-        return None
-    return old
+    found = gait_with_reward(plan.out, config)
+    return found[0] if found is not None and found[1].same_as(plan.reward) else None
 
 
 def compare_existing(plan: SearchPlan, gait: Gait, evaluator: RigEvaluator) -> Comparison | None:
