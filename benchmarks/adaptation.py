@@ -39,6 +39,7 @@ docs/adaptation.md ("## Measured figures").
 from __future__ import annotations
 
 import argparse
+import atexit
 import dataclasses
 import importlib.util
 import math
@@ -91,7 +92,10 @@ covered = _trace_benchmark().covered
 
 
 def copy_library(source: Path) -> Path:
-    folder = Path(tempfile.mkdtemp(prefix="hsagait-adaptation-")) / "gaits"
+    """A scratch copy of the library's gait files (removed when the benchmark exits)."""
+    scratch = tempfile.mkdtemp(prefix="hsagait-adaptation-")
+    atexit.register(shutil.rmtree, scratch, ignore_errors=True)
+    folder = Path(scratch) / "gaits"
     folder.mkdir()
     for path in sorted(source.glob("*.yaml")):
         shutil.copy(path, folder / path.name)

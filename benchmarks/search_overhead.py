@@ -88,7 +88,8 @@ def run(
     if pacing == "wall":
         assert rig.sim is not None
         rig = rig.with_(clock=WallDrivenClock(rig.sim.world))
-    tmp = Path(tempfile.mkdtemp(prefix="hsagait-overhead-"))
+    scratch = tempfile.TemporaryDirectory(prefix="hsagait-overhead-")
+    tmp = Path(scratch.name)
     plan = SearchPlan(
         reward=preset("forward"),
         cycles=cycles,
@@ -122,6 +123,7 @@ def run(
     with contextlib.suppress(_Stop):
         run_search(rig, plan, observer=observe)
     wall = ended[0] - started
+    scratch.cleanup()
     motion = done[0] * cycles * 3 * step_delay
     dropped = None
     if view is not None:

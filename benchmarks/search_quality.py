@@ -12,12 +12,19 @@ For each robot (simulator seed) and preset, each method's gait at Algorithm 1's 
   one simulated robot (its provenance seed): that robot is left out of every row when
   ``model+lib`` is asked for, so no case is judged on the robot its hints were found on.
 
-Each gait is re-measured as the mean reward of 5 consecutive evaluations on a freshly built
-robot (same seed) and reported as a fraction of the **best-known** gait for that robot and
-preset: the best re-measured gait among every method's gait above, the gaits after each of
-``--big-rounds`` chained rounds of Algorithm 1 in each of ``--orders`` leg orders (each
-order on its own fresh robot) and the 5 best random samples. Every search runs on its own
-fresh robot, with the simulator's noise and wear, measuring ground-truth poses.
+Each gait is measured again on freshly built robots (same seed) from each of ``PLACES`` (the
+cage centre and four places 15 cm from it, each with its own heading) as the mean reward of
+5 consecutive evaluations there, and its **value** is the mean over the places (25
+evaluations). A gait's reward depends on the patch of table under it and drifts as the
+robot walks, so one place's 5 evaluations could make a gait lucky or unlucky for good (the
+simulator is seeded: the same gait on the same robot measures the same there every time),
+and the best of some 30 such gaits would be the luckiest; over five places that luck
+mostly averages out. Each gait is reported as a fraction of the **best-known** gait for that
+robot and preset: the best valued gait among every method's gait above, the gaits after
+each of ``--big-rounds`` chained rounds of Algorithm 1 in each of ``--orders`` leg orders
+(each order on its own fresh robot) and the 5 best random samples. Every search runs on its
+own fresh robot, with the simulator's noise and wear, measuring ground-truth poses. The
+centre's figures alone are printed too (as this benchmark measured before 2026-12-21).
 
 ``--harder``: the same on a harder robot: twice the noise, +-30 % variation, aged 2 h.
 ``--quick``: 3 robots x 3 presets (forward, left, turn-right), 2 leg orders x 3 rounds for
@@ -25,14 +32,10 @@ the reference: a few minutes, for trying changes.
 ``--reference FILE``: the best-known rewards recorded in an earlier run's ``--json`` file, so
 that no reference search runs: with ``--methods model --method-seeds 0,1,2`` a method change
 is judged on 18 cases x 3 seeds in about two minutes (the method's own spread shows).
-``--audit FILE``: checks an earlier run's ``--json`` (no search): every gait it holds is
-measured again from ``AUDIT_SPOTS`` other places and headings on the table (5 evaluations
-each), to see how much the best-known, the best of many one-place measurements, owes to luck
-and to the patch of table at the centre; prints the fractions both ways.
 
     python benchmarks/search_quality.py [--robots 10] [--methods paper,model,random,model+lib]
         [--twice] [--harder] [--quick] [--jobs 2] [--json FILE]
-        [--reference FILE] [--method-seeds 0,1,2] [--audit FILE]
+        [--reference FILE] [--method-seeds 0,1,2]
 """
 
 from __future__ import annotations
@@ -60,10 +63,18 @@ ORDERS = ("ABCD", "DCBA", "BADC", "CDAB")
 LIBRARY = Path(__file__).resolve().parent.parent / "gaits"
 HINTED = f"{MODEL}+lib"  # the model with the library's gait as its hint
 QUICK_PRESETS = ("forward", "left", "turn-right")
-# --audit: four places 15 cm from the cage centre (offset x, y m; heading rad)
-AUDIT_SPOTS = tuple(
-    ((0.15 * math.cos(a), 0.15 * math.sin(a)), a + 1.0) for a in (k * math.pi / 2 for k in range(4))
+# Where each gait is measured: the cage centre as the robot is built (None), and four places
+# 15 cm from it (offset x, y m; heading rad).
+Spot = tuple[tuple[float, float], float]
+PLACES: tuple[Spot | None, ...] = (
+    None,
+    *(
+        ((0.15 * math.cos(a), 0.15 * math.sin(a)), a + 1.0)
+        for a in (k * math.pi / 2 for k in range(4))
+    ),
 )
+# Recorded in every row: files measured otherwise cannot be a --reference.
+TRUTH = f"mean of {len(PLACES)} places x 5 evaluations"
 Pairs = dict[str, Pair]
 
 
@@ -99,7 +110,7 @@ def remeasure(
     reward: Reward,
     pairs: Pairs,
     aged: float,
-    spot: tuple[tuple[float, float], float] | None = None,
+    spot: Spot | None = None,
 ) -> float:
     """Mean reward of 5 consecutive evaluations on a fresh robot (set down at ``spot``, an
     offset from the cage centre and a heading, instead of the centre, if given)."""
@@ -109,6 +120,11 @@ def remeasure(
         cx, cy = config.workspace.center
         ev.rig.sim.place((cx + dx, cy + dy), heading)
     return statistics.fmean(ev(pairs).reward for _ in range(5))
+
+
+def places(config: RobotConfig, reward: Reward, pairs: Pairs, aged: float) -> list[float]:
+    """:func:`remeasure` from each of ``PLACES`` (the gait's value is their mean)."""
+    return [remeasure(config, reward, pairs, aged, spot) for spot in PLACES]
 
 
 def library_gait(config: RobotConfig, name: str) -> tuple[Pairs, int | None]:
@@ -164,12 +180,13 @@ def random_search(
     return samples
 
 
-Job = tuple[int, str, tuple[str, ...], bool, int, int, bool, int, float | None]
+Job = tuple[int, str, tuple[str, ...], bool, int, int, bool, int, tuple[float, float] | None]
 
 
 def one(job: Job) -> dict[str, Any]:
     """All measurements for one robot and preset (and method seed). ``known``: the best-known
-    reward recorded by an earlier run (``--reference``); then no reference search is run."""
+    value and centre reward recorded by an earlier run (``--reference``); then no reference
+    search is run."""
     seed, name, methods, twice, orders, big_rounds, harder, method_seed, known = job
     t0 = time.monotonic()
     config = _config(seed, harder)
@@ -190,14 +207,16 @@ def one(job: Job) -> dict[str, Any]:
         for r, pairs in enumerate(rounds_of(config, reward, order, big_rounds, aged)):
             candidates[f"ref-{order}-round-{r + 1}"] = pairs
     measured: dict[str, float] = {}
-    cache: dict[str, float] = {}
+    centre: dict[str, float] = {}
+    cache: dict[str, list[float]] = {}
     for label, pairs in candidates.items():
         key = json.dumps(pairs, sort_keys=True)
         if key not in cache:
-            cache[key] = remeasure(config, reward, pairs, aged)
-        measured[label] = cache[key]
+            cache[key] = places(config, reward, pairs, aged)
+        measured[label] = statistics.fmean(cache[key])
+        centre[label] = cache[key][0]
     if known is not None:
-        measured["ref-recorded"] = known
+        measured["ref-recorded"], centre["ref-recorded"] = known
     best_label = max(measured, key=lambda k: measured[k])
     old_best = max(
         (v for k, v in measured.items() if k.startswith("ref-") or k.startswith(PAPER)),
@@ -208,10 +227,19 @@ def one(job: Job) -> dict[str, Any]:
         "preset": name,
         "harder": harder,
         "method_seed": method_seed,
+        "truth": TRUTH,
         "measured": measured,
+        "centre": centre,
         "best_label": best_label,
         "best": measured[best_label],
         "best_without_model": old_best,
+        "best_centre": max(centre.values()),
+        # the row's own best gait's centre reward over its value (not for a recorded one)
+        "luck": (
+            centre[best_label] / measured[best_label]
+            if best_label != "ref-recorded" and measured[best_label] > 0
+            else None
+        ),
         "gaits": candidates,
         "seconds": time.monotonic() - t0,
     }
@@ -224,20 +252,29 @@ def share_best(rows: list[dict[str, Any]]) -> None:
         groups.setdefault((row["seed"], row["preset"]), []).append(row)
     for group in groups.values():
         top = max(group, key=lambda r: r["best"])
+        centre = max(r["best_centre"] for r in group)
         for row in group:
             row["best"], row["best_label"] = top["best"], top["best_label"]
+            row["best_centre"] = centre
 
 
-def recorded_best(path: str, harder: bool) -> dict[tuple[int, str], float]:
-    """Best-known reward per (robot seed, preset) from an earlier run's ``--json`` file."""
+def recorded_best(path: str, harder: bool) -> dict[tuple[int, str], tuple[float, float]]:
+    """Best-known value and centre reward per (robot seed, preset) from an earlier run's
+    ``--json`` file."""
     with open(path, encoding="utf-8") as handle:
         rows = json.load(handle)
-    best: dict[tuple[int, str], float] = {}
+    best: dict[tuple[int, str], tuple[float, float]] = {}
     for row in rows:
+        if row.get("truth") != TRUTH:
+            raise SystemExit(
+                f"--reference {path}: its gaits were not valued as this benchmark values them "
+                f"({TRUTH}); run the reference again"
+            )
         if "harder" in row and bool(row["harder"]) != harder:  # files before it was recorded
             continue
         key = (int(row["seed"]), str(row["preset"]))
-        best[key] = max(best.get(key, -math.inf), float(row["best"]))
+        value, centre = best.get(key, (-math.inf, -math.inf))
+        best[key] = (max(value, float(row["best"])), max(centre, float(row["best_centre"])))
     return best
 
 
@@ -252,7 +289,11 @@ def cell(fractions: list[float], width: int) -> str:
     return f"{statistics.median(fractions):>{width}.3f}{min(fractions):>7.3f}"
 
 
-def report(rows: list[dict[str, Any]], methods: list[str]) -> None:
+def report(
+    rows: list[dict[str, Any]], methods: list[str], value: str = "measured", best: str = "best"
+) -> None:
+    """Median and worst fraction of the best-known per preset and method: ``value`` and
+    ``best`` name the rows' fields (the five places' mean, or the centre alone)."""
     presets = [p for p in PRESETS if any(r["preset"] == p for r in rows)]
     width = {m: max(13, len(m) + 6) for m in methods}  # column of "<method> med"
     header = f"{'preset':<11}" + "".join(f"{m + ' med':>{width[m]}}{'worst':>7}" for m in methods)
@@ -262,14 +303,16 @@ def report(rows: list[dict[str, Any]], methods: list[str]) -> None:
         mine = [r for r in rows if r["preset"] == p]
         line = f"{p:<11}"
         for m in methods:
-            fr = [f for r in mine if (f := fraction(r["measured"][m], r["best"])) is not None]
+            fr = [f for r in mine if (f := fraction(r[value][m], r[best])) is not None]
             overall[m] += fr
             line += cell(fr, width[m])
-        print(line + f"{statistics.median(r['best'] for r in mine):>12.4f}")
+        print(line + f"{statistics.median(r[best] for r in mine):>12.4f}")
     line = f"{'all':<11}"
     for m in methods:
         line += cell(overall[m], width[m])
     print(line + f"   ({len(rows)} cases)")
+    if value != "measured":
+        return
     wins: dict[str, int] = {}
     for r in rows:
         kind = (
@@ -286,59 +329,6 @@ def report(rows: list[dict[str, Any]], methods: list[str]) -> None:
             "the new method moved the best-known reward up by a median of "
             f"{100 * (statistics.median(moved) - 1):.1f} % (max {100 * (max(moved) - 1):.1f} %)"
         )
-
-
-def audit_row(row: dict[str, Any]) -> dict[str, Any]:
-    """Every gait of one recorded case measured again from each of ``AUDIT_SPOTS``."""
-    config = _config(int(row["seed"]), bool(row.get("harder", False)))
-    reward = preset(str(row["preset"]))
-    aged = 2.0 if row.get("harder") else 0.0
-    cache: dict[str, float] = {}
-    spots: dict[str, float] = {}
-    for label, pairs in row["gaits"].items():
-        key = json.dumps(pairs, sort_keys=True)
-        if key not in cache:
-            gait = {leg: (str(p[0]), str(p[1])) for leg, p in pairs.items()}
-            cache[key] = statistics.fmean(
-                remeasure(config, reward, gait, aged, spot) for spot in AUDIT_SPOTS
-            )
-        spots[label] = cache[key]
-    return {**row, "spots": spots}
-
-
-def audit(path: str, jobs: int) -> None:
-    """``--audit``: the recorded run's fractions against the best-known, and the same gaits
-    measured from other places (the best-known then chosen at the centre, valued elsewhere)."""
-    with open(path, encoding="utf-8") as handle:
-        rows = [r for r in json.load(handle) if r.get("best_label") in r.get("gaits", {})]
-    if not rows:
-        raise SystemExit(f"--audit {path}: no case records its gaits (run it again with --json)")
-    t0 = time.monotonic()
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        rows = list(pool.map(audit_row, rows))
-    methods = [m for m in rows[0]["gaits"] if not m.startswith("ref-")]
-    centre: dict[str, list[float]] = {m: [] for m in methods}
-    elsewhere: dict[str, list[float]] = {m: [] for m in methods}
-    luck = []
-    for r in rows:
-        chosen = r["spots"][r["best_label"]]
-        luck.append(r["best"] / chosen if chosen > 0 else math.nan)
-        for m in methods:
-            if (f := fraction(r["measured"][m], r["best"])) is not None:
-                centre[m].append(f)
-            if (f := fraction(r["spots"][m], chosen)) is not None:
-                elsewhere[m].append(f)
-    print(
-        f"{len(rows)} cases of {path}, every gait measured again from {len(AUDIT_SPOTS)} other "
-        f"places ({time.monotonic() - t0:.0f} s); median (worst) fraction of the best-known:"
-    )
-    for m in methods:
-        print(f"  {m:<14} centre {cell(centre[m], 6)}   other places {cell(elsewhere[m], 6)}")
-    finite = [v for v in luck if math.isfinite(v)]
-    print(
-        "the best-known's centre reward over its reward elsewhere: median "
-        f"{statistics.median(finite):.3f} (from {min(finite):.3f} to {max(finite):.3f})"
-    )
 
 
 def main() -> None:
@@ -367,16 +357,7 @@ def main() -> None:
         default="0",
         help="method seeds (--method-seed), e.g. 0,1,2: every case once per seed, pooled",
     )
-    parser.add_argument(
-        "--audit",
-        type=str,
-        default=None,
-        help="an earlier run's --json file: measure its gaits again from other places (no search)",
-    )
     args = parser.parse_args()
-    if args.audit:
-        audit(args.audit, args.jobs)
-        return
     if args.quick:
         args.robots, args.presets = 3, ",".join(QUICK_PRESETS)
         args.orders, args.big_rounds = 2, 3
@@ -389,7 +370,8 @@ def main() -> None:
         if m not in ("random", HINTED):
             MethodSettings(m).check()
     if HINTED in methods:
-        own = {library_gait(load_config(search_cwd=False), p)[1] for p in presets} - {None}
+        found = (library_gait(load_config(search_cwd=False), p)[1] for p in presets)
+        own = {seed for seed in found if seed is not None}
         if set(seeds) & own:
             print(f"{HINTED}: the library was searched on robot(s) {sorted(own)}: left out")
             seeds = [s for s in seeds if s not in own]
@@ -430,9 +412,17 @@ def main() -> None:
         f"\n{len(seeds)} robots x {len(presets)} presets"
         + (f" x {len(method_seeds)} method seeds" if len(method_seeds) > 1 else "")
         + f" on the {robot}, "
-        f"{time.monotonic() - t0:.0f} s; fraction of the best-known gait's re-measured reward:"
+        f"{time.monotonic() - t0:.0f} s; fraction of the best-known gait's value ({TRUTH}):"
     )
     report(rows, labels)
+    print("\nthe same at the cage centre alone (5 evaluations; the best-known the best there):")
+    report(rows, labels, "centre", "best_centre")
+    luck = [r["luck"] for r in rows if r["luck"] is not None]
+    if luck:
+        print(
+            "the best-known's centre reward over its value: median "
+            f"{statistics.median(luck):.3f} (from {min(luck):.3f} to {max(luck):.3f})"
+        )
     if args.json:
         with open(args.json, "w", encoding="utf-8") as handle:
             json.dump(rows, handle, indent=1)

@@ -47,6 +47,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Protocol
 
 from hsagait.config import AdaptConfig, RobotConfig
 from hsagait.errors import GaitError, HsagaitError
@@ -146,17 +147,28 @@ def fold(
     return OnlineVelocity(steady, interleaved, first, last, when or now())
 
 
-def back_to_back(runs: Iterable[tuple[Triple, int]], at: datetime) -> list[Sample]:
-    """Samples of back-to-back runs ``(per_cycle, cycles)`` of one gait (a measurement's):
-    only the first started after another gait or standing."""
-    return [Sample(d, n, k == 0, at) for k, (d, n) in enumerate(runs)]
+class Run(Protocol):
+    """One run of a gait as a measurement reports it (``evaluate.Measurement`` is one; this
+    module sits below evaluate and cannot import it)."""
+
+    @property
+    def per_cycle(self) -> Triple: ...
+
+    @property
+    def cycles(self) -> int: ...
+
+
+def back_to_back(runs: Iterable[Run], at: datetime) -> list[Sample]:
+    """Samples of back-to-back runs of one gait (a measurement's): only the first started
+    after another gait or standing."""
+    return [Sample(r.per_cycle, r.cycles, k == 0, at) for k, r in enumerate(runs)]
 
 
 def estimate_from(
-    runs: Sequence[tuple[Triple, int]], half_life: float, when: datetime | None = None
+    runs: Iterable[Run], half_life: float, when: datetime | None = None
 ) -> OnlineVelocity | None:
-    """A new estimate from back-to-back runs ``(per_cycle, cycles)`` of one gait, the first
-    after another gait (the search's final measurement)."""
+    """A new estimate from back-to-back runs of one gait, the first after another gait (the
+    search's final measurement)."""
     at = when or now()
     return fold(None, back_to_back(runs, at), half_life, at)
 

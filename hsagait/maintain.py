@@ -208,7 +208,7 @@ def _remeasure(rig: Rig, job: Job, settings: RunSettings, prompt: Prompt | None)
 def _store(rig: Rig, job: Job, velocity: Velocity, runs: list[Measurement]) -> Maintained:
     """The gait's new measured velocity and its online estimate started from ``runs``."""
     config = rig.config
-    online = estimate_from([(m.per_cycle, m.cycles) for m in runs], config.adapt.half_life)
+    online = estimate_from(runs, config.adapt.half_life)
     # The estimate starts afresh from these runs (the file's is replaced, not continued). A
     # searched gait's file is locked for the whole run by the caller (lock_outputs of the
     # maintenance's plans, cli/maintain.py); a raw-steps gait's is locked here.

@@ -126,7 +126,7 @@ def online_after_runs(
     if gait.ignored_online is not None:
         return None
     at = now()
-    samples = back_to_back(((m.per_cycle, m.cycles) for m in runs), at)
+    samples = back_to_back(runs, at)
     return fold(gait.online, samples, half_life, at)
 
 
@@ -204,7 +204,7 @@ def measure_gaits(
                 result = GaitMeasurement(path, gait, velocity, delay, problem=exc)
         elif record:
             at = now()
-            samples = back_to_back(((m.per_cycle, m.cycles) for m in runs), at)
+            samples = back_to_back(runs, at)
             saved = update_online(path, gait, samples, config, at)
             result = GaitMeasurement(path, gait, velocity, delay, online=saved.after, saved=saved)
         out.append(result)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
@@ -27,6 +27,16 @@ from hsagait.errors import GaitError
 from hsagait.gait import Gait, Velocity, gait_from_pairs, load_gait, save_gait
 
 T0 = datetime(2026, 12, 16, 12, 0, 0, tzinfo=timezone.utc)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """A run as a measurement reports it (adapt.Run)."""
+
+    per_cycle: tuple[float, float, float]
+    cycles: int
+
+
 FORWARD = {"a": 1.0, "b": 0.0, "c": 0.0, "d": 0.0, "e": -0.1, "f": -0.1}
 
 
@@ -96,7 +106,8 @@ def test_a_fresh_runs_first_cycle_counts_only_in_the_interleaved_estimate():
 
 
 def test_estimate_from_a_measurement_treats_its_first_run_as_fresh():
-    online = estimate_from([((0.003, 0.0, 0.0), 5), ((0.004, 0.0, 0.0), 5)], 100, when=T0)
+    runs = [_Run((0.003, 0.0, 0.0), 5), _Run((0.004, 0.0, 0.0), 5)]
+    online = estimate_from(runs, 100, when=T0)
     assert online is not None and online.steady is not None
     assert online.steady.cycles == 9 and online.interleaved is not None
     assert online.interleaved.cycles == 10

@@ -466,9 +466,7 @@ def run_search(
             step_delay=plan.step_delay,
             reward=plan.reward.to_dict(),
             velocity=velocity,
-            online=estimate_from(
-                [(m.per_cycle, m.cycles) for m in runs], rig.config.adapt.half_life
-            ),
+            online=estimate_from(runs, rig.config.adapt.half_life),
             provenance={
                 "robot": rig.identity.robot,
                 "seed": rig.identity.seed,
@@ -494,7 +492,7 @@ def run_search(
             kept = KeptExisting(compared, history_path(plan.out, "new"))
             if compared.runs:  # runs of the old gait: they go into its online estimate
                 at = now()
-                samples = back_to_back(((m.per_cycle, m.cycles) for m in compared.runs), at)
+                samples = back_to_back(compared.runs, at)
                 kept_online = update_online(
                     plan.out, compared.existing, samples, rig.config, at, lock=False
                 )
