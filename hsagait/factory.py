@@ -55,8 +55,10 @@ def make_sim_rig(config: RobotConfig, *, tracked: bool = False) -> Rig:
     """A rig on a fresh simulated robot at the workspace centre, heading 0, legs neutral.
 
     Poses are the ground truth, or with ``tracked`` the rendered overhead camera read by the
-    AprilTag tracker. ``rig.truth`` is always the ground truth, ``rig.sim`` the simulator's
-    controls (``rig.sim.world`` the :class:`~hsagait.sim.world.SimWorld`).
+    AprilTag tracker; either way none while the robot has tipped over (the tag is out of the
+    camera's view: the workspace guard's lost-tag pause, whose recenter sets it back on its
+    feet). ``rig.truth`` is always the ground truth, ``rig.sim`` the simulator's controls
+    (``rig.sim.world`` the :class:`~hsagait.sim.world.SimWorld`).
     """
     from hsagait.sim.robot import GroundTruthPoses, SimClock, SimControls, SimRobot
     from hsagait.sim.world import SimWorld
@@ -70,10 +72,10 @@ def make_sim_rig(config: RobotConfig, *, tracked: bool = False) -> Rig:
 
         # The tracker reads the rendered frames knowing the simulated camera's own lens.
         poses: GroundTruthPoses | TrackedPoseSource = TrackedPoseSource(
-            SimCamera(config, truth, clock), config.with_sim_camera()
+            SimCamera(config, truth, clock, hidden=world.tipped), config.with_sim_camera()
         )
     else:
-        poses = truth
+        poses = GroundTruthPoses(world, overhead=True)  # no pose while the robot has tipped
     return Rig(
         robot=SimRobot(world),
         poses=poses,
@@ -159,4 +161,4 @@ def open_sim_camera(config: RobotConfig) -> SimCamera:
     from hsagait.sim.world import SimWorld
 
     world = SimWorld(config)
-    return SimCamera(config, GroundTruthPoses(world), SimClock(world))
+    return SimCamera(config, GroundTruthPoses(world), SimClock(world), hidden=world.tipped)

@@ -136,6 +136,7 @@ class RigEvaluator:
         """Play ``pairs`` for ``cycles`` cycles from the current pose, repeating cut runs."""
         gait = gait_from_pairs(self.config, pairs)
         guard = self.guard
+        lost: TagNotVisible | None = None
         for _ in range(MAX_CUTS):
             start = guard.ready(self.last)
             self.last = start
@@ -148,15 +149,21 @@ class RigEvaluator:
                     start=start,
                     settle_time=self.settle_time,
                 )
-            except TagNotVisible:
-                self.last = None
+            except TagNotVisible as exc:
+                self.last, lost = None, exc
                 guard.recover(TAG_LOST, None)
                 continue
-            self.last = m.end
+            self.last, lost = m.end, None
             if guard.near_wall(m.end):
                 guard.recover(ENDED_NEAR_WALL, m.end, m)
                 continue
             return m
+        if lost is not None:
+            raise SearchError(
+                f"one evaluation was cut {MAX_CUTS} times in a row because its end pose could "
+                f"not be read ({lost}); check that the camera sees the robot tag and that "
+                "this gait keeps the robot on its feet"
+            )
         raise SearchError(
             f"one evaluation was cut by the workspace {MAX_CUTS} times in a row; "
             "the gait walks too far per evaluation: use fewer {cycles} or a larger cage",

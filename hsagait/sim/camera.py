@@ -23,6 +23,7 @@ structurally and does not import the tracker; the rig factory wires the two.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,7 +97,9 @@ class SimCamera:
     from the simulated rig. ``blur`` (px, Gaussian sigma), ``noise`` (grey levels) and
     ``lighting`` (relative gain swing) set the image degradation; ``misalignment`` scales
     the mount's seeded twist and offset (0 = aligned and centred); ``tilt`` (rad) overrides
-    ``sim.camera.tilt``, e.g. to show what an unconfigured tilt costs.
+    ``sim.camera.tilt``, e.g. to show what an unconfigured tilt costs. ``hidden`` says when
+    the robot's tag is out of view (the robot has tipped over): its frames then show no
+    robot tag.
     """
 
     def __init__(
@@ -111,6 +114,7 @@ class SimCamera:
         lighting: float = 0.04,
         misalignment: float = 1.0,
         tilt: tuple[float, float] | None = None,
+        hidden: Callable[[], bool] | None = None,
     ) -> None:
         import cv2
 
@@ -124,6 +128,7 @@ class SimCamera:
         self.config = config
         self.truth = truth
         self.clock = clock
+        self.hidden = hidden
         self.seed = config.sim.seed if seed is None else seed
         self.blur = blur
         self.noise = noise
@@ -325,8 +330,9 @@ class SimCamera:
             raise RigError(f"occlude: unknown tag role '{role}'; allowed: 'robot' or 'origin'")
         self._occluded[role] = until
 
-    def render(self, pose: Pose, index: int | None = None) -> np.ndarray:
-        """The frame (uint8) showing the robot at ``pose``; ``index`` seeds its noise."""
+    def render(self, pose: Pose, index: int | None = None, *, tag: bool = True) -> np.ndarray:
+        """The frame (uint8) showing the robot at ``pose``; ``index`` seeds its noise; without
+        ``tag``, the robot's tag is not in view."""
         import cv2
 
         index = self.frames if index is None else index
@@ -345,7 +351,7 @@ class SimCamera:
             x1, y1 = min(roi[2] + pad, self.width), min(roi[3] + pad, self.height)
             image[y0:y1, x0:x1] = cv2.GaussianBlur(image[y0:y1, x0:x1], (0, 0), self.blur)
         t = pose.t
-        if self._occluded.get("robot", -math.inf) > t:
+        if not tag or self._occluded.get("robot", -math.inf) > t:
             self._cover(image, tag_pose, tags.robot_height)
         if self._occluded.get("origin", -math.inf) > t:
             self._cover(image, (0.0, 0.0, 0.0), 0.0)
@@ -374,7 +380,8 @@ class SimCamera:
         t = max(self.clock.now(), tick)  # the physics lands on its own step at or after tick
         truth = self.truth.pose()
         stamped = Pose(truth.x, truth.y, truth.theta, t, truth.quality)
-        image = self.render(stamped, self.frames)
+        in_view = self.hidden is None or not self.hidden()
+        image = self.render(stamped, self.frames, tag=in_view)
         self._last_t = tick
         self.frames += 1
         return SimFrame(image, t, stamped)

@@ -3,11 +3,12 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from hsagait.errors import RigError
+from hsagait.errors import RigError, TagNotVisible
 from hsagait.interfaces import NEUTRAL, Pose, check_states
 from hsagait.sim.world import SimWorld
 
@@ -52,12 +53,23 @@ class SimClock:
 
 
 class GroundTruthPoses:
-    """The body origin's true planar pose, stamped with physics time."""
+    """The body origin's true planar pose, stamped with physics time.
 
-    def __init__(self, world: SimWorld) -> None:
+    ``overhead``: as the overhead camera would give it, i.e. :class:`TagNotVisible` while the
+    robot has tipped over (its tag is then out of the camera's view); the poses of a rig
+    with ``sim.pose: truth``. Without, always the pose (``rig.truth``)."""
+
+    def __init__(self, world: SimWorld, *, overhead: bool = False) -> None:
         self.world = world
+        self.overhead = overhead
 
     def pose(self) -> Pose:
+        if self.overhead and self.world.tipped():
+            tilt = math.degrees(math.acos(max(-1.0, min(1.0, self.world.upright()))))
+            raise TagNotVisible(
+                f"the simulated robot has tipped over (body tilted {tilt:.0f} deg); the "
+                "overhead camera cannot see its tag"
+            )
         x, y, theta = self.world.pose()
         return Pose(x=x, y=y, theta=theta, t=self.world.time)
 

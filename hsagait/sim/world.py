@@ -43,6 +43,10 @@ CHUNK = 0.1
 # Worn strengths and stiffnesses are recomputed when any actuator has worn this much more (h).
 WEAR_REFRESH = 0.01
 SETTLE_TIME = 1.0
+# A body tilted more than this from level (on its side or back) has tipped over: the overhead
+# camera cannot read a tag seen that obliquely (AprilTags are detected to about 60-70 deg off
+# axis), so the simulated poses say the tag is not visible, as the lab's camera would.
+TIPPED_TILT = math.radians(60.0)
 
 
 def model_path() -> Path:
@@ -289,6 +293,10 @@ class SimWorld:
     def upright(self) -> float:
         """z component of the body's up axis (1 upright, < 0 upside down)."""
         return float(self.data.xmat[self._body][8])
+
+    def tipped(self) -> bool:
+        """True when the robot has tipped over (body tilted more than ``TIPPED_TILT``)."""
+        return self.upright() < math.cos(TIPPED_TILT)
 
     def place(self, xy: tuple[float, float], theta: float) -> None:
         """Set the robot down at ``xy`` with heading ``theta``, legs as commanded; let it settle.

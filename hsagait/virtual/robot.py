@@ -268,7 +268,9 @@ class VirtualRobot:
             world.relax()  # power-up: the board keeps every output off until a pulse command
             self._world = world
             self._controls = SimControls(world)
-            self._camera = SimCamera(self.config, GroundTruthPoses(world), _PhysicsClock(self))
+            self._camera = SimCamera(
+                self.config, GroundTruthPoses(world), _PhysicsClock(self), hidden=world.tipped
+            )
             if self.faults.cover_tag is not None:
                 self._camera.occlude(self.faults.cover_tag)
             if self.show_board:

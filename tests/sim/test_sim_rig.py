@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -307,6 +308,93 @@ def test_recenter_returns_to_the_centre_keeping_or_resetting_heading(config):
     rig.sim.recenter(reset_heading=True)
     assert rig.poses.pose().theta == pytest.approx(0.0, abs=0.03)
     np.testing.assert_array_equal(rig.sim.world.states, NEUTRAL)
+
+
+def tip_over(rig: Rig) -> None:
+    """Turn the simulated robot over onto its back where it stands (a flat body stays there)."""
+    import mujoco
+
+    world = rig.sim.world
+    r = world._root_q
+    q = world.data.qpos
+    q[r + 2] = 0.03
+    q[r + 3 : r + 7] = (0.0, 1.0, 0.0, 0.0)  # rolled half a turn
+    mujoco.mj_forward(world.model, world.data)
+
+
+@pytest.mark.parametrize("pose", ["truth", "tracker"])
+def test_a_tipped_robot_has_no_pose_and_a_recenter_sets_it_back_on_its_feet(config, pose):
+    """A robot lying on its side shows the overhead camera no tag (either pose mode), the
+    ground truth still has it, and the workspace guard's lost-tag pause recovers it."""
+    from hsagait.errors import TagNotVisible
+    from hsagait.workspace import WorkspaceGuard
+
+    cfg = config.with_sim(pose=pose)
+    cfg = replace(cfg, tags=replace(cfg.tags, lost_tag_timeout=0.5))
+    rig = make_sim_rig(cfg, tracked=pose == "tracker")
+    assert not rig.sim.world.tipped()
+    before = rig.poses.pose()
+    tip_over(rig)
+    assert rig.sim.world.tipped()
+    with pytest.raises(TagNotVisible, match="tipped over" if pose == "truth" else "robot tag"):
+        rig.poses.pose()
+    assert rig.truth is not None
+    assert math.dist((rig.truth.pose().x, rig.truth.pose().y), (before.x, before.y)) < 0.05
+    guard = WorkspaceGuard(rig)
+    ready = guard.ready()
+    assert guard.pauses == 1 and not rig.sim.world.tipped()
+    assert math.dist((ready.x, ready.y), cfg.workspace.center) < 0.01
+
+
+def test_an_evaluation_that_tips_the_robot_over_is_cut_and_repeated_upright(config):
+    """The search's evaluator never scores a tipped robot: the evaluation whose end pose
+    cannot be seen is cut, the robot set back on its feet, and the evaluation repeated."""
+    from hsagait.reward import preset
+    from hsagait.search.run import RigEvaluator
+
+    rig = make_sim_rig(config)
+    evaluator = RigEvaluator(rig, preset("forward"), cycles=1, step_delay=STEP)
+    pairs = pairs_of(SEED0_GAITS["forward"])
+    evaluator(pairs)
+    played = rig.robot.apply
+
+    tipped: list[float] = []
+
+    def tipping(states):  # the next evaluation's last step lays the robot down, once
+        played(states)
+        if not tipped and rig.sim.world.time > tipped_after:
+            tip_over(rig)
+            tipped.append(rig.sim.world.time)
+
+    tipped_after = rig.sim.world.time + 1.5 * STEP  # at the last step
+    rig.robot.apply = tipping  # type: ignore[method-assign]
+    result = evaluator(pairs)
+    assert tipped and evaluator.pauses == 1 and not rig.sim.world.tipped()
+    assert result.measurement.start.t > tipped[0]  # the scored run started after the pause
+    assert result.measurement.end.x > result.measurement.start.x  # a forward cycle, upright
+
+
+def test_a_gait_that_tips_the_robot_every_time_stops_the_search_naming_why(config):
+    from hsagait.errors import SearchError
+    from hsagait.reward import preset
+    from hsagait.search.run import MAX_CUTS, RigEvaluator
+
+    rig = make_sim_rig(config)
+    evaluator = RigEvaluator(rig, preset("forward"), cycles=1, step_delay=STEP)
+    played = rig.robot.apply
+    steps: list[int] = []
+
+    def tipping(states):  # every third step (each evaluation's last) lays the robot down
+        played(states)
+        steps.append(1)
+        if len(steps) % 3 == 0:
+            tip_over(rig)
+
+    rig.robot.apply = tipping  # type: ignore[method-assign]
+    with pytest.raises(SearchError, match=r"end pose could not be read.*tipped over") as err:
+        evaluator(pairs_of(SEED0_GAITS["forward"]))
+    assert "keeps the robot on its feet" in str(err.value)
+    assert evaluator.pauses == MAX_CUTS
 
 
 class FakeWall:
