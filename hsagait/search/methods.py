@@ -302,19 +302,10 @@ def model_search(
         return average(_key(gait))
 
     confirmed = sweep in (CONFIRMED, ANCHORED)
-    import os
-
-    RACE = os.environ.get("HSAGAIT_RACE") == "1"
     sweeps = 0
     while count[0] < budget:
         for leg in REFINE_ORDERS[sweeps % len(REFINE_ORDERS)](list(legs)):
             for step in (0, 1):
-                if anchored and RACE:
-                    while count[0] < budget:
-                        top = max(seen, key=average)
-                        if len(seen[top]) >= TWICE:
-                            break
-                        evaluate_and_report(gaits[top], REFINE, "", ("", ""))
                 if anchored:
                     # Back to the best gait measured twice when it beats the current one (whose
                     # mean fell as it was measured again).
