@@ -15,6 +15,7 @@ from hsagait.factory import make_sim_rig
 from hsagait.gait import gait_from_pairs, load_gait
 from hsagait.interfaces import NEUTRAL
 from hsagait.rig import Rig
+from hsagait.search.hints import image_pairs, images
 from hsagait.sim.params import FAST_WEAR_FACTOR
 from hsagait.sim.robot import SimClock
 from hsagait.sim.world import CHUNK, SimWorld
@@ -199,6 +200,55 @@ def test_seeds_draw_different_robots_within_the_variation(config):
     flat = rig_for(config, variation=0.0).sim.world.params
     np.testing.assert_array_equal(flat.strength, np.ones((4, 4)))
     np.testing.assert_array_equal(flat.mount_yaw, np.zeros(4))
+
+
+def test_on_a_symmetric_robot_a_mirror_image_of_a_gait_moves_as_its_reflection(config):
+    """The model is as symmetric as the config's ``symmetry`` says: on a robot with no variation
+    and no noise, each image of a gait moves as the image of its motion (the search's hints
+    rest on this; docs/simulator.md, *Why the turns drift*)."""
+    flat = config.with_sim(variation=0.0, noise=0.0)
+    gait = pairs_of(SEED0_GAITS["forward"])
+
+    def per_cycle(pairs: dict[str, tuple[str, str]]) -> np.ndarray:
+        rig = make_sim_rig(flat)
+        g = gait_from_pairs(flat, pairs)
+        evaluate(rig, g, 1, STEP)
+        return np.asarray(evaluate(rig, g, 3, STEP).per_cycle)
+
+    base = per_cycle(gait)
+    assert abs(base[0]) > 1e-3  # it walks: the comparison below is not of zeros
+    found = images(flat)
+    assert {image.name for image in found} >= {"mirror", "rotate"}
+    for image in found:
+        np.testing.assert_allclose(
+            per_cycle(image_pairs(gait, image)), np.array(image.signs) * base, atol=1e-8
+        )
+
+
+def test_a_gait_that_is_its_own_half_turn_image_turns_in_place_unless_the_legs_differ(config):
+    """Legs C and D doing what A and B do, turned half a turn: on the symmetric robot the turn
+    has no translation at all; the varied robot's unequal legs make it translate."""
+    pairs = {
+        "A": ("neutral", "contract"),
+        "B": ("tilt_right", "neutral"),
+        "C": ("neutral", "contract"),
+        "D": ("tilt_left", "neutral"),
+    }
+    flat = config.with_sim(variation=0.0, noise=0.0)
+    rotate = next(image for image in images(flat) if image.name == "rotate")
+    assert image_pairs(pairs, rotate) == pairs
+
+    def per_cycle(c: RobotConfig) -> np.ndarray:
+        rig = make_sim_rig(c)
+        g = gait_from_pairs(c, pairs)
+        evaluate(rig, g, 1, STEP)
+        return np.asarray(evaluate(rig, g, 3, STEP).per_cycle)
+
+    still = per_cycle(flat)
+    assert abs(still[2]) > 0.01  # rad a cycle: it turns
+    assert math.hypot(still[0], still[1]) < 1e-9
+    varied = per_cycle(config.with_sim(noise=0.0))
+    assert math.hypot(varied[0], varied[1]) > 1e-5
 
 
 # --- wear -----------------------------------------------------------------------------------
