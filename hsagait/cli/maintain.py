@@ -47,19 +47,19 @@ def maintain_cmd(
     ctx: typer.Context,
     folder: Path = typer.Argument(Path("gaits"), help="Folder of gait files."),
     rounds: int | None = typer.Option(
-        None, "--rounds", help="Refinement rounds per drifted gait [default: 1]."
+        None, "--rounds", help="Refinement rounds per drifted gait (default: 1)."
     ),
     budget: str | None = BUDGET_OPTION,
     cycles: int | None = CYCLES_OPTION,
     measure_cycles: int | None = typer.Option(
         None,
         "--measure-cycles",
-        help=f"Cycles per run when re-measuring a gait [default: {MEASURE_CYCLES}].",
+        help=f"Cycles per run when re-measuring a gait (default: {MEASURE_CYCLES}).",
     ),
     measure_repeats: int | None = typer.Option(
         None,
         "--measure-repeats",
-        help=f"Runs when re-measuring a gait [default: {MEASURE_REPEATS}].",
+        help=f"Runs when re-measuring a gait (default: {MEASURE_REPEATS}).",
     ),
     method: str | None = METHOD_OPTION,
     method_seed: int | None = METHOD_SEED_OPTION,

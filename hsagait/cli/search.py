@@ -155,7 +155,7 @@ def search_cmd(
     settle: float | None = SETTLE_OPTION,
     out: Path | None = typer.Option(None, "--out", "-o", help="Gait file to write."),
     gaits_dir: Path | None = typer.Option(
-        None, "--gaits-dir", help="Folder for gait files [default: gaits]."
+        None, "--gaits-dir", help="Folder for gait files (default: gaits)."
     ),
     log: Path | None = LOG_OPTION,
     logs_dir: Path | None = LOGS_DIR_OPTION,

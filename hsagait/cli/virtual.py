@@ -48,7 +48,7 @@ def virtual(
         None, "--log-dir", help="Folder for the servo board's logs (default: beside the link)."
     ),
     camera_port: int | None = typer.Option(
-        None, "--camera-port", help="TCP port of the camera stream [default: 8765; 0: any free]."
+        None, "--camera-port", help="TCP port of the camera stream (default: 8765; 0: any free)."
     ),
     reverse: list[str] = typer.Option(
         [], "--reverse", help="Fault: servo mounted reversed (index 0-15 or A0-D3); repeatable."
