@@ -143,17 +143,19 @@ def library_hints(config: RobotConfig, reward: Reward) -> tuple[Pairs, ...]:
 
 def method_gait(
     config: RobotConfig, reward: Reward, method: str, rounds: int, aged: float, seed: int = 0
-) -> Pairs:
+) -> tuple[Pairs, float]:
     """The gait ``method`` finds in ``rounds`` x Algorithm 1's robot time, on a fresh robot
     (``seed``: the method's own, ``--method-seed``; ``model+lib``: the library's gait as the
-    model's hint)."""
+    model's hint), and the share of that robot time it used (the model stops when it has
+    settled)."""
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
     hints = library_hints(config, reward) if method == HINTED else ()
     settings = MethodSettings(MODEL if method == HINTED else method, seed=seed, hints=hints)
     result = run_method(
         settings, ev, config.primitive_names, neutral_pairs(config), config.legs, rounds=rounds
     )
-    return result.pairs
+    budget = settings.evaluations(config.primitive_names, config.legs, rounds)
+    return result.pairs, result.evaluations / budget
 
 
 def rounds_of(
@@ -193,6 +195,7 @@ def one(job: Job) -> dict[str, Any]:
     aged = 2.0 if harder else 0.0
     reward = preset(name)
     candidates: dict[str, Pairs] = {}
+    used: dict[str, float] = {}  # share of the robot time each search method used
     for method in methods:
         if method == "random":
             samples = random_search(config, reward, 1000 + seed + 7919 * method_seed, aged)
@@ -202,7 +205,9 @@ def one(job: Job) -> dict[str, Any]:
             continue
         for rounds in (1, 2) if twice else (1,):
             label = method if rounds == 1 else f"{method} x2"
-            candidates[label] = method_gait(config, reward, method, rounds, aged, method_seed)
+            candidates[label], used[label] = method_gait(
+                config, reward, method, rounds, aged, method_seed
+            )
     for order in ORDERS[:orders] if known is None else ():
         for r, pairs in enumerate(rounds_of(config, reward, order, big_rounds, aged)):
             candidates[f"ref-{order}-round-{r + 1}"] = pairs
@@ -241,6 +246,7 @@ def one(job: Job) -> dict[str, Any]:
             else None
         ),
         "gaits": candidates,
+        "used": used,
         "seconds": time.monotonic() - t0,
     }
 
@@ -323,6 +329,17 @@ def report(
         kind = "reference (long Algorithm 1 / random)" if kind.startswith("ref-") else kind
         wins[kind] = wins.get(kind, 0) + 1
     print("best-known gait came from: " + ", ".join(f"{k} {v}" for k, v in sorted(wins.items())))
+    shares = {m: [r["used"][m] for r in rows if m in r.get("used", {})] for m in methods}
+    if any(shares.values()):
+        print(
+            "robot time used, mean share of the budget (the model stops when it has settled): "
+            + ", ".join(
+                f"{m} {100 * statistics.fmean(v):.1f} % ({sum(x < 1 for x in v)} of {len(v)} "
+                "stopped early)"
+                for m, v in shares.items()
+                if v
+            )
+        )
     moved = [r["best"] / r["best_without_model"] for r in rows if r["best_without_model"] > 0]
     if moved:
         print(

@@ -23,6 +23,7 @@ from hsagait.search.methods import (
     METHODS,
     MODEL,
     PAPER,
+    SETTLED,
     SINGLE,
     MethodSettings,
     model_search,
@@ -70,10 +71,39 @@ def test_the_model_search_finds_the_optimum_of_a_separable_reward(config) -> Non
         reward, names, neutral_pairs(config), config.legs, budget=196, seed=0,
         observer=lambda e: seen.append(e.result.reward),
     )  # fmt: skip
-    assert len(seen) == 196 and result.evaluations == 196
+    assert len(seen) == result.evaluations <= 196  # it may settle before the budget
     assert reward(result.pairs).reward >= 3.5  # at least 7 of the 8 choices right
     again = model_search(reward, names, neutral_pairs(config), config.legs, budget=196, seed=0)
     assert again.pairs == result.pairs  # seeded: the same search, evaluation for evaluation
+
+
+def test_a_settled_search_stops_when_a_pass_only_measures_its_gait_again(config) -> None:  # type: ignore[no-untyped-def]
+    """A noiseless reward with one best gait: once a pass over the eight leg steps measures
+    no new gait and changes nothing, the settled rule stops (every next pass would measure
+    the same gait again); the anchored rule spends the whole budget on those passes and
+    returns the same gait."""
+    names = config.primitive_names
+    best = {leg: ("extend", "contract") for leg in config.legs}
+
+    def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
+        return Scored(sum(0.5 * (a == best[leg][0]) + 0.5 * (b == best[leg][1])
+                          for leg, (a, b) in pairs.items()))  # fmt: skip
+
+    tried: list[dict] = []  # type: ignore[type-arg]
+    settled = model_search(
+        reward, names, neutral_pairs(config), config.legs, budget=300, seed=0,
+        observer=lambda e: tried.append(dict(e.pairs)),
+    )  # fmt: skip
+    assert settled.pairs == best and settled.evaluations == len(tried) < 300
+    passes = 2 * len(config.legs)
+    assert all(t == best for t in tried[-passes:])  # the settling pass: the gait again only
+    full = model_search(
+        reward, names, neutral_pairs(config), config.legs, budget=300, seed=0, sweep=ANCHORED
+    )
+    assert full.evaluations == 300 and full.pairs == settled.pairs
+    # the budget still bounds it: a budget that ends before it settles is spent whole
+    short = model_search(reward, names, neutral_pairs(config), config.legs, budget=40, seed=0)
+    assert short.evaluations == 40
 
 
 def test_one_lucky_measurement_does_not_decide(config) -> None:  # type: ignore[no-untyped-def]
@@ -247,8 +277,11 @@ def test_the_log_header_records_the_sweep_rule_and_old_logs_read_without_it(
 ) -> None:
     plan = make_plan(tmp_path, config, MethodSettings(MODEL))
     data = plan.header(rig_identity(config), config).to_json()
-    assert data["sweep"] == ANCHORED
-    assert LogHeader.from_json(data, "log").sweep == ANCHORED
+    assert data["sweep"] == SETTLED
+    assert LogHeader.from_json(data, "log").sweep == SETTLED
+    anchored = LogHeader.from_json({**data, "sweep": ANCHORED}, "log")  # 2026-12-21
+    log = SimpleNamespace(header=anchored, path=tmp_path / "anchored.jsonl")
+    assert SearchPlan.from_log(log).method.sweep == ANCHORED  # type: ignore[arg-type]
     old = LogHeader.from_json({k: v for k, v in data.items() if k != "sweep"}, "log")
     assert old.sweep == SINGLE
     log = SimpleNamespace(header=old, path=tmp_path / "old.jsonl")
@@ -259,7 +292,8 @@ def test_the_log_header_records_the_sweep_rule_and_old_logs_read_without_it(
     with pytest.raises(SearchError) as bad:
         LogHeader.from_json({**data, "sweep": "greedy"}, "logs/x.jsonl")
     assert str(bad.value) == (
-        "logs/x.jsonl: header field 'sweep' is 'greedy'; allowed: anchored, confirmed, single"
+        "logs/x.jsonl: header field 'sweep' is 'greedy'; allowed: settled, anchored, confirmed, "
+        "single"
     )
     # a log from before the mirror images names its one hint file in 'hint_source'
     older = {k: v for k, v in data.items() if k != "hint_sources"}
@@ -279,9 +313,12 @@ def test_a_sweep_cut_short_by_the_budget_never_changes_a_step_blind(config, budg
     def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
         return Scored(sum(1.0 for leg in pairs if pairs[leg] == start[leg]))
 
-    result = model_search(reward, names, dict(start), config.legs, budget=budget, seed=0)
-    assert result.evaluations == budget
-    assert result.pairs == start and result.reward == 4.0
+    for sweep in (ANCHORED, SETTLED):  # spends the whole budget / may settle before it
+        result = model_search(
+            reward, names, dict(start), config.legs, budget=budget, seed=0, sweep=sweep
+        )
+        assert result.evaluations == budget if sweep == ANCHORED else result.evaluations <= budget
+        assert result.pairs == start and result.reward == 4.0
 
 
 @pytest.mark.parametrize("interrupt_at", [2, 40, 350, 587])

@@ -327,6 +327,8 @@ def test_header_prints_compact_coefficients_and_whole_paths(
     deep = "logs/" + "/".join(["a-rather-long-folder-name"] * 4) + "/search.jsonl"
     result = run("search", "-r", "forward", *FAST, "--log", deep)
     assert result.exit_code == 130
-    assert "search 'forward' (a=1 e=-0.1 f=-0.1): 196 evaluations" in result.stdout
+    assert "search 'forward' (a=1 e=-0.1 f=-0.1): at most 196 evaluations" in result.stdout
+    paper = run("search", "-r", "forward", *FAST, "--method", "paper", "--log", deep + "x")
+    assert "(a=1 e=-0.1 f=-0.1): 196 evaluations" in paper.stdout  # Algorithm 1: all of them
     assert "{" not in result.stdout
     assert deep in result.stdout  # one unbroken path, not wrapped at 80 columns

@@ -19,7 +19,7 @@ from hsagait.config import RobotConfig
 from hsagait.fileio import OutputLock
 from hsagait.gait import load_gait, save_gait
 from hsagait.search import plan as plan_module
-from hsagait.search.log import LogHeader, LogWriter
+from hsagait.search.log import LogHeader, LogWriter, read_log
 from tests.cli import one_line_error, run
 from tests.conftest import REPO
 from tests.search_fakes import header_only_log, transition_rig
@@ -268,3 +268,28 @@ def test_the_library_table_marks_the_kept_gaits_with_the_measurement_that_kept_t
     for row in kept:
         preset, *_, reward, _file, _mark = row.split()
         assert scored[preset] == reward, (row, scored)
+
+
+def test_a_model_search_that_settles_says_so_and_stops_there(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A noiseless robot: the refinement settles before the budget; the heading said "at
+    most", the summary says where it stopped and what robot time that left, the log holds
+    exactly the evaluations run and is finished."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(
+        common, "make_rig", lambda config: transition_rig(config=config, noise=0.0, wear=0.0)
+    )
+    result = run("search", "--reward", "forward", *FAST, "--budget", "400", "--no-hint")
+    assert result.exit_code == 0, result.output
+    assert "at most 400 evaluations" in result.stdout
+    pattern = r"settled after (\d+) of 400 evaluations: .* \((\d+) evaluations, (\d+) s"
+    found = re.search(pattern, result.stdout)
+    assert found, result.stdout
+    done, left, seconds = (int(g) for g in found.groups())
+    assert done < 400 and left == 400 - done and seconds == round(left * 0.3)
+    (log,) = (tmp_path / "logs").glob("*.jsonl")
+    logged = read_log(log)
+    assert len(logged.evaluations) == done and logged.finished
+    again = run("search", "--resume", str(log))
+    assert again.exit_code == 1 and "already finished" in again.stderr

@@ -18,7 +18,7 @@ COEF_OPTION = typer.Option(
     help="Custom coefficients 'a=1,e=-0.1' (overriding --reward's) or a YAML file of a..f.",
 )
 ROUNDS_OPTION = typer.Option(
-    None, "--rounds", help="Rounds of Algorithm 1 (2+ chains refinement) [default: 1]."
+    None, "--rounds", help="Rounds of Algorithm 1 (2+ chains refinement) (default: 1)."
 )
 CYCLES_OPTION = typer.Option(
     None,
@@ -31,13 +31,13 @@ SETTLE_OPTION = typer.Option(
 )
 LOG_OPTION = typer.Option(None, "--log", help="Search log to write (default: logs/...jsonl).")
 LOGS_DIR_OPTION = typer.Option(
-    None, "--logs-dir", help="Folder for default log names [default: logs]."
+    None, "--logs-dir", help="Folder for default log names (default: logs)."
 )
 MEASURE_CYCLES_OPTION = typer.Option(
-    None, "--measure-cycles", help="Cycles per run when re-measuring the final gait [default: 5]."
+    None, "--measure-cycles", help="Cycles per run when re-measuring the final gait (default: 5)."
 )
 MEASURE_REPEATS_OPTION = typer.Option(
-    None, "--measure-repeats", help="Runs when re-measuring the final gait [default: 3]."
+    None, "--measure-repeats", help="Runs when re-measuring the final gait (default: 3)."
 )
 REPLACE = "Write the new gait even over a better one (same reward) already there [else kept]."
 REPLACE_OPTION = typer.Option(False, "--replace", help=REPLACE)
@@ -48,11 +48,12 @@ METHOD_OPTION = typer.Option(
     "the best is refined one leg step at a time; paper: Algorithm 1 exactly.",
 )
 METHOD_SEED_OPTION = typer.Option(
-    None, "--method-seed", help="The model's random seed [default: 0]."
+    None, "--method-seed", help="The model's random seed (default: 0)."
 )
 BUDGET_OPTION = typer.Option(
     None,
     "--budget",
-    help="Robot time of the search: evaluations (196) or seconds of motion (176s, 3m) "
-    "[default: --rounds x 196 evaluations, as Algorithm 1].",
+    help="Robot time of the search: evaluations (196) or seconds of motion (176s, 3m); "
+    "the model stops sooner once settled (default: --rounds x 196 evaluations, as "
+    "Algorithm 1).",
 )

@@ -25,6 +25,7 @@ from hsagait.cli import common
 from hsagait.cli.play import velocity_table
 from hsagait.config import RobotConfig
 from hsagait.search import SearchEvent, SearchOutcome, SearchPlan
+from hsagait.search.methods import MODEL, SETTLED
 from hsagait.view import View
 from hsagait.workspace import WorkspacePause
 
@@ -58,8 +59,9 @@ def heading(plan: SearchPlan) -> None:
     """What is about to run (and the output folders made for it)."""
     for folder in plan.created:
         common.note_created(folder)
+    most = "at most " if plan.method.sweep == SETTLED and plan.method.name == MODEL else ""
     common.console.print(
-        f"{plan.command} {plan.reward.describe()}: {plan.total} "
+        f"{plan.command} {plan.reward.describe()}: {most}{plan.total} "
         f"evaluations, {plan.cycles} cycle(s) each at {plan.step_delay:g} s/step; "
         f"log {plan.log}",
         markup=False,
@@ -206,6 +208,16 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
         console.print(
             f"reward of the re-measured velocity: {r:+.4f} "
             f"(best during the search {outcome.result.reward:+.4f})"
+        )
+    done = outcome.live_evaluations + outcome.from_log
+    if plan.method.name == MODEL and done < plan.total:
+        left = plan.total - done
+        console.print(
+            f"settled after {done} of {plan.total} evaluations: a pass over every leg step "
+            "measured no new gait and changed nothing, so the rest of the budget "
+            f"({left} evaluations, {left * plan.seconds_per_evaluation:.0f} s of robot time) "
+            "was not needed",
+            soft_wrap=True,
         )
     motion = outcome.motion_time
     ratio = f"{outcome.wall_time / motion:.3f}" if motion > 0 else "-"

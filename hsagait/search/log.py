@@ -25,7 +25,7 @@ from hsagait.gait import Pair, Velocity
 from hsagait.interfaces import Pose
 from hsagait.reward import Reward, reward_from_dict
 from hsagait.rig import RigIdentity
-from hsagait.search.methods import ANCHORED, SINGLE, SWEEPS
+from hsagait.search.methods import DEFAULT_SWEEP, SINGLE, SWEEPS
 
 LOG_FORMAT = 1
 LOG_KIND = "hsagait-search-log"
@@ -107,7 +107,7 @@ class LogHeader:
     # through, as hints.Hint.describe() writes it
     hint_sources: tuple[str, ...] = ()
     # The model's refinement sweep rule (methods.SWEEPS; a log without it predates the field)
-    sweep: str = ANCHORED
+    sweep: str = DEFAULT_SWEEP
 
     def path(self, logged: str) -> Path:
         """A path from the header: relative ones are taken from the folder the search started in.

@@ -11,12 +11,15 @@
   its mean, not measured again); the sweep's best is measured once more and replaces the
   current choice only if its mean beats the current gait's (with no evaluation left to
   measure it again, the current choice stays). So a lucky measurement neither sets a bar
-  the robot cannot meet again nor moves the gait. The refinement is *anchored* (the
-  ``anchored`` sweep rule, the default): it starts from the best gait by mean among those
-  measured at least twice (the best explored gait is measured again until the best by mean
-  has two measurements), each sweep starts from the best such gait when its mean beats the
-  current gait's, and so does the result when the budget ends, so a gait whose one good
-  measurement was luck is left for a better one.
+  the robot cannot meet again nor moves the gait. The refinement is *anchored*: it starts
+  from the best gait by mean among those measured at least twice (the best explored gait
+  is measured again until the best by mean has two measurements), each sweep starts from
+  the best such gait when its mean beats the current gait's, and so does the result when
+  the search ends, so a gait whose one good measurement was luck is left for a better one.
+  It *settles* (the ``settled`` rule, the default): a pass over every leg step that
+  measures no gait for the first time and changes nothing ends the search before the
+  budget, since every next pass would only measure the current gait again (the robot time
+  left is the lab's; docs/search.md).
   ``hints`` (gaits that walked before: the gait already at the output path when it was
   searched for the same reward, and the robot's mirror images of the gaits beside it,
   :mod:`hsagait.search.hints`) are measured right after the start gait, as the model's
@@ -24,7 +27,8 @@
 
 Every method is a pure function of an ``evaluate(pairs)`` callable, as Algorithm 1 is: the
 log, the progress line, resume and the workspace pauses come from :mod:`hsagait.search.run`.
-Both use the same robot time by default (``rounds`` x 196 evaluations of the plan's cycles).
+Both use the same robot time by default (``rounds`` x 196 evaluations of the plan's cycles;
+the model's at most that).
 
 A new method plugs in here: a name in ``METHODS``, a function with :func:`model_search`'s
 signature, a branch in :func:`run_method`, and its settings in :class:`MethodSettings`.
@@ -63,8 +67,9 @@ STARTUP = 20
 EXPLORE_SHARE = 0.5
 EXPLORE, REFINE = "explore", "refine"
 # Refinement sweep rules (see model_search): logs keep the rule they started with.
-ANCHORED, CONFIRMED, SINGLE = "anchored", "confirmed", "single"
-SWEEPS = (ANCHORED, CONFIRMED, SINGLE)
+SETTLED, ANCHORED, CONFIRMED, SINGLE = "settled", "anchored", "confirmed", "single"
+SWEEPS = (SETTLED, ANCHORED, CONFIRMED, SINGLE)
+DEFAULT_SWEEP = SETTLED
 TWICE = 2  # measurements a gait needs before the anchored refinement starts from it
 REFINE_ORDERS = (  # the leg order of each refinement sweep, in turn
     lambda legs: legs,
@@ -82,7 +87,7 @@ class MethodSettings:
     seed: int = 0  # the model's random choices (a search replays exactly from its log)
     budget: int | None = None  # evaluations in all; None: rounds x Algorithm 1's per round
     hints: tuple[Pairs, ...] = ()  # gaits the model measures first, after the start gait
-    sweep: str = ANCHORED  # the refinement's sweep rule (SWEEPS; older logs: their own)
+    sweep: str = DEFAULT_SWEEP  # the refinement's sweep rule (SWEEPS; older logs: their own)
 
     def check(self) -> None:
         if self.name not in METHODS:
@@ -159,6 +164,15 @@ class _Best:
     pairs: Pairs
 
 
+def _settled(
+    before: tuple[str, int, int], after: tuple[str, int, int], legs: Sequence[str]
+) -> bool:
+    """Whether a whole pass (every leg step swept: its current choice measured again, at
+    least one evaluation each) measured no gait for the first time and left the gait as it
+    was: each (current gait, gaits measured, evaluations) at the pass's start and end."""
+    return after[0] == before[0] and after[1] == before[1] and after[2] - before[2] >= 2 * len(legs)
+
+
 def _key(pairs: Mapping[str, Pair]) -> str:
     return json.dumps({leg: list(pair) for leg, pair in pairs.items()}, sort_keys=True)
 
@@ -173,14 +187,15 @@ def model_search(
     seed: int = 0,
     observer: Observer | None = None,
     hints: Sequence[Mapping[str, Pair]] = (),
-    sweep: str = ANCHORED,
+    sweep: str = DEFAULT_SWEEP,
 ) -> SearchResult:
-    """The model search (see the module docstring): ``budget`` evaluations in all, the start
+    """The model search (see the module docstring): at most ``budget`` evaluations, the start
     gait first (a refinement's own gait; a new search's all-neutral gait costs one), then
-    each of ``hints`` not yet queued. ``sweep``: the refinement's rule, ``anchored`` (the
-    module docstring), ``confirmed`` (the same without the anchor: the rule of logs written
-    from 2026-12-18 to 2026-12-21) or ``single`` (each candidate measured once, the largest
-    taken: the rule of the logs written before ``confirmed``); a log resumes with its own."""
+    each of ``hints`` not yet queued. ``sweep``: the refinement's rule, ``settled`` (the
+    module docstring), ``anchored`` (the same without the settled stop: it spends the whole
+    budget; the rule of logs written on 2026-12-21), ``confirmed`` (without the anchor: logs
+    of 2026-12-18 to 2026-12-21) or ``single`` (each candidate measured once, the largest
+    taken: the logs before ``confirmed``); a log resumes with its own."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -276,7 +291,7 @@ def model_search(
     # primitives (the current one measured again, first; with the confirmed rule a gait
     # measured before is judged by its mean) and keep the best of the sweep once a second
     # measurement confirms it, in a new leg order each sweep, until the budget is spent.
-    anchored = sweep == ANCHORED
+    anchored = sweep in (SETTLED, ANCHORED)
     if anchored:
         # Start from a gait measured twice: the best by mean is measured again until it is
         # one (a gait measured once at its luckiest does not become the starting point).
@@ -301,15 +316,19 @@ def model_search(
     def mean(gait: Pairs) -> float:
         return average(_key(gait))
 
-    confirmed = sweep in (CONFIRMED, ANCHORED)
+    def current_key() -> str:
+        return _key({lg: (v[0], v[1]) for lg, v in current.items()})
+
+    confirmed = sweep in (CONFIRMED, ANCHORED, SETTLED)
     sweeps = 0
     while count[0] < budget:
+        before = (current_key(), len(seen), count[0])
         for leg in REFINE_ORDERS[sweeps % len(REFINE_ORDERS)](list(legs)):
             for step in (0, 1):
                 if anchored:
                     # Back to the best gait measured twice when it beats the current one (whose
                     # mean fell as it was measured again).
-                    back = back_to(_key({lg: (v[0], v[1]) for lg, v in current.items()}))
+                    back = back_to(current_key())
                     if back is not None:
                         current = {lg: [a, b] for lg, (a, b) in gaits[back].items()}
                 tried: list[tuple[float, str]] = []
@@ -343,6 +362,8 @@ def model_search(
                         winner = here
                 current[leg][step] = winner
         sweeps += 1
+        if sweep == SETTLED and _settled(before, (current_key(), len(seen), count[0]), legs):
+            break  # every next pass would only measure the current gait again
     chosen = {leg: (v[0], v[1]) for leg, v in current.items()}
     if anchored:
         # As a next sweep would: when the budget ends in the last step of a pass just after
