@@ -164,13 +164,11 @@ class _Best:
     pairs: Pairs
 
 
-def _settled(
-    before: tuple[str, int, int], after: tuple[str, int, int], legs: Sequence[str]
-) -> bool:
-    """Whether a whole pass (every leg step swept: its current choice measured again, at
-    least one evaluation each) measured no gait for the first time and left the gait as it
-    was: each (current gait, gaits measured, evaluations) at the pass's start and end."""
-    return after[0] == before[0] and after[1] == before[1] and after[2] - before[2] >= 2 * len(legs)
+def _settled(moved: bool, new_gaits: int, evaluations: int, legs: Sequence[str]) -> bool:
+    """Whether a pass settled the search: it swept every leg step (its current choice
+    measured again, at least one evaluation each), never moved the gait and measured no gait
+    for the first time."""
+    return not moved and new_gaits == 0 and evaluations >= 2 * len(legs)
 
 
 def _key(pairs: Mapping[str, Pair]) -> str:
@@ -322,7 +320,7 @@ def model_search(
     confirmed = sweep in (CONFIRMED, ANCHORED, SETTLED)
     sweeps = 0
     while count[0] < budget:
-        before = (current_key(), len(seen), count[0])
+        seen_before, count_before, moved = len(seen), count[0], False
         for leg in REFINE_ORDERS[sweeps % len(REFINE_ORDERS)](list(legs)):
             for step in (0, 1):
                 if anchored:
@@ -331,6 +329,7 @@ def model_search(
                     back = back_to(current_key())
                     if back is not None:
                         current = {lg: [a, b] for lg, (a, b) in gaits[back].items()}
+                        moved = True
                 tried: list[tuple[float, str]] = []
                 # The current choice first: a sweep the budget cuts short then still holds
                 # it, so a change is always measured against it (never made blind).
@@ -360,9 +359,12 @@ def model_search(
                     twice = len(seen[_key(challenger)]) >= 2
                     if not twice or mean(challenger) <= mean(with_choice(leg, step, here)):
                         winner = here
+                moved = moved or winner != here
                 current[leg][step] = winner
         sweeps += 1
-        if sweep == SETTLED and _settled(before, (current_key(), len(seen), count[0]), legs):
+        if sweep == SETTLED and _settled(
+            moved, len(seen) - seen_before, count[0] - count_before, legs
+        ):
             break  # every next pass would only measure the current gait again
     chosen = {leg: (v[0], v[1]) for leg, v in current.items()}
     if anchored:
