@@ -32,15 +32,12 @@ from collections.abc import Iterable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from search_quality import _config
+from search_quality import _config, method_gait
 from sim_plausibility import Measured, measure
 
-from hsagait.config import load_config
-from hsagait.factory import make_sim_rig
-from hsagait.gait import gait_from_pairs, neutral_pairs
+from hsagait.gait import gait_from_pairs
 from hsagait.reward import preset
-from hsagait.search.methods import MethodSettings, run_method
-from hsagait.search.run import RigEvaluator
+from hsagait.search.methods import MODEL
 
 TURNS = ("turn-left", "turn-right")
 TARGET = 3.0
@@ -71,21 +68,14 @@ def from_json(path: Path, methods: list[str] | None) -> dict[tuple[str, str], li
 
 
 def searched(job: Job) -> tuple[str, str, Measured]:
-    """One turn search from scratch (the default method) and its gait, measured."""
+    """One turn search from scratch (the default method, as search_quality's ``model``) and
+    its gait, measured."""
     seed, name, rounds, noise, variation, penalty = job
-    config = load_config(search_cwd=False).with_sim(
-        seed=seed, pose="truth", noise=noise, variation=variation
-    )
+    config = _config(seed, False).with_sim(noise=noise, variation=variation)
     base = preset(name)
     reward = dataclasses.replace(base, d=base.d * penalty, e=base.e * penalty)
-    evaluator = RigEvaluator(
-        make_sim_rig(config), reward, cycles=config.search.cycles_rotation, step_delay=0.1
-    )
-    result = run_method(
-        MethodSettings(), evaluator, config.primitive_names, neutral_pairs(config), config.legs,
-        rounds=rounds,
-    )  # fmt: skip
-    gait = gait_from_pairs(config, result.pairs, name=name)
+    pairs, _ = method_gait(config, reward, MODEL, rounds, 0.0)
+    gait = gait_from_pairs(config, pairs, name=name)
     return name, f"default {rounds}x", measure(config, gait, 0.1)
 
 

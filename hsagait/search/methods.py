@@ -164,13 +164,6 @@ class _Best:
     pairs: Pairs
 
 
-def _settled(moved: bool, new_gaits: int, evaluations: int, legs: Sequence[str]) -> bool:
-    """Whether a pass settled the search: it swept every leg step (its current choice
-    measured again, at least one evaluation each), never moved the gait and measured no gait
-    for the first time."""
-    return not moved and new_gaits == 0 and evaluations >= 2 * len(legs)
-
-
 def _key(pairs: Mapping[str, Pair]) -> str:
     return json.dumps({leg: list(pair) for leg, pair in pairs.items()}, sort_keys=True)
 
@@ -303,9 +296,12 @@ def model_search(
             best.pairs = dict(gaits[start_at])
     current = {leg: [str(a), str(b)] for leg, (a, b) in best.pairs.items()}
 
+    def current_gait() -> Pairs:
+        return {lg: (v[0], v[1]) for lg, v in current.items()}
+
     def with_choice(leg: str, step: int, name: str) -> Pairs:
         """The current gait with ``leg``'s ``step`` set to primitive ``name``."""
-        gait = {lg: (v[0], v[1]) for lg, v in current.items()}
+        gait = current_gait()
         pair = list(gait[leg])
         pair[step] = name
         gait[leg] = (pair[0], pair[1])
@@ -314,19 +310,16 @@ def model_search(
     def mean(gait: Pairs) -> float:
         return average(_key(gait))
 
-    def current_key() -> str:
-        return _key({lg: (v[0], v[1]) for lg, v in current.items()})
-
     confirmed = sweep in (CONFIRMED, ANCHORED, SETTLED)
     sweeps = 0
     while count[0] < budget:
-        seen_before, count_before, moved = len(seen), count[0], False
+        seen_before, moved = len(seen), False
         for leg in REFINE_ORDERS[sweeps % len(REFINE_ORDERS)](list(legs)):
             for step in (0, 1):
                 if anchored:
                     # Back to the best gait measured twice when it beats the current one (whose
                     # mean fell as it was measured again).
-                    back = back_to(current_key())
+                    back = back_to(_key(current_gait()))
                     if back is not None:
                         current = {lg: [a, b] for lg, (a, b) in gaits[back].items()}
                         moved = True
@@ -362,11 +355,12 @@ def model_search(
                 moved = moved or winner != here
                 current[leg][step] = winner
         sweeps += 1
-        if sweep == SETTLED and _settled(
-            moved, len(seen) - seen_before, count[0] - count_before, legs
-        ):
-            break  # every next pass would only measure the current gait again
-    chosen = {leg: (v[0], v[1]) for leg, v in current.items()}
+        if sweep == SETTLED and not moved and len(seen) == seen_before:
+            # The pass (every step's current choice measured again: a pass the budget cut
+            # short ends the search anyway) measured no new gait and never moved the gait:
+            # every next pass would only measure the current gait again.
+            break
+    chosen = current_gait()
     if anchored:
         # As a next sweep would: when the budget ends in the last step of a pass just after
         # the current gait's mean fell, the result is the best gait measured twice.

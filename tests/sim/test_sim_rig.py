@@ -44,6 +44,16 @@ def pairs_of(text: str) -> dict[str, tuple[str, str]]:
     return out
 
 
+def steady_per_cycle(
+    config: RobotConfig, pairs: dict[str, tuple[str, str]], cycles: int = 3
+) -> np.ndarray:
+    """Per-cycle motion of a searched gait on a fresh robot, after one cycle to start."""
+    rig = make_sim_rig(config)
+    gait = gait_from_pairs(config, pairs)
+    evaluate(rig, gait, 1, STEP)
+    return np.asarray(evaluate(rig, gait, cycles, STEP).per_cycle)
+
+
 def rig_for(config: RobotConfig, **sim: object) -> Rig:
     return make_sim_rig(config.with_sim(**sim))
 
@@ -208,20 +218,15 @@ def test_on_a_symmetric_robot_a_mirror_image_of_a_gait_moves_as_its_reflection(c
     rest on this; docs/simulator.md, *Why the turns drift*)."""
     flat = config.with_sim(variation=0.0, noise=0.0)
     gait = pairs_of(SEED0_GAITS["forward"])
-
-    def per_cycle(pairs: dict[str, tuple[str, str]]) -> np.ndarray:
-        rig = make_sim_rig(flat)
-        g = gait_from_pairs(flat, pairs)
-        evaluate(rig, g, 1, STEP)
-        return np.asarray(evaluate(rig, g, 3, STEP).per_cycle)
-
-    base = per_cycle(gait)
+    base = steady_per_cycle(flat, gait)
     assert abs(base[0]) > 1e-3  # it walks: the comparison below is not of zeros
     found = images(flat)
     assert {image.name for image in found} >= {"mirror", "rotate"}
     for image in found:
         np.testing.assert_allclose(
-            per_cycle(image_pairs(gait, image)), np.array(image.signs) * base, atol=1e-8
+            steady_per_cycle(flat, image_pairs(gait, image)),
+            np.array(image.signs) * base,
+            atol=1e-8,
         )
 
 
@@ -237,17 +242,10 @@ def test_a_gait_that_is_its_own_half_turn_image_turns_in_place_unless_the_legs_d
     flat = config.with_sim(variation=0.0, noise=0.0)
     rotate = next(image for image in images(flat) if image.name == "rotate")
     assert image_pairs(pairs, rotate) == pairs
-
-    def per_cycle(c: RobotConfig) -> np.ndarray:
-        rig = make_sim_rig(c)
-        g = gait_from_pairs(c, pairs)
-        evaluate(rig, g, 1, STEP)
-        return np.asarray(evaluate(rig, g, 3, STEP).per_cycle)
-
-    still = per_cycle(flat)
+    still = steady_per_cycle(flat, pairs)
     assert abs(still[2]) > 0.01  # rad a cycle: it turns
     assert math.hypot(still[0], still[1]) < 1e-9
-    varied = per_cycle(config.with_sim(noise=0.0))
+    varied = steady_per_cycle(config.with_sim(noise=0.0), pairs)
     assert math.hypot(varied[0], varied[1]) > 1e-5
 
 
@@ -507,10 +505,7 @@ def test_handcrafted_gait_moves_forward(config, repo, seed):
     ],
 )
 def test_all_six_directions_are_reachable_with_three_step_gaits(config, preset, axis, sign):
-    gait = gait_from_pairs(config, pairs_of(SEED0_GAITS[preset]))
-    rig = make_sim_rig(config)
-    evaluate(rig, gait, 1, STEP)
-    per_cycle = evaluate(rig, gait, 5, STEP).per_cycle
+    per_cycle = steady_per_cycle(config, pairs_of(SEED0_GAITS[preset]), cycles=5)
     # at least 1 mm/s or 0.5 deg/s along the preset's axis
     threshold = 0.0003 if axis < 2 else math.radians(0.15)
     assert sign * per_cycle[axis] > threshold, per_cycle
