@@ -10,7 +10,7 @@ from hsagait.config import RobotConfig, load_config
 from hsagait.errors import ConfigError
 from hsagait.gait import gait_from_pairs, save_gait
 from hsagait.reward import preset
-from hsagait.search.hints import folder_hints, image_pairs, image_reward, images
+from hsagait.search.hints import MAX_HINTS, folder_hints, image_pairs, image_reward, images
 
 # A gait whose every leg differs, so that each image moves something.
 GAIT = {
@@ -77,42 +77,68 @@ def _write(folder: Path, config: RobotConfig, name: str, reward: str, pairs: dic
     )
 
 
-def test_folder_hints_are_the_own_gait_then_one_image_each(
+def test_folder_hints_are_the_gaits_for_the_reward_then_every_image(
     tmp_path: Path, config: RobotConfig
 ) -> None:
     mirror, rotate, both = images(config)
-    other = {leg: ("extend", "tilt_front") for leg in config.legs}
+    other = {"A": ("extend", "tilt_front"), "B": ("tilt_left", "neutral")} | {
+        leg: ("contract", "tilt_right") for leg in ("C", "D")
+    }
+    spare = {"A": ("tilt_left", "contract"), "B": ("tilt_back", "extend")} | {
+        leg: ("neutral", "tilt_front") for leg in ("C", "D")
+    }
     _write(tmp_path, config, "turn-left", "turn-left", GAIT)
     _write(tmp_path, config, "turn-right", "turn-right", other)
-    _write(tmp_path, config, "spare", "turn-right", GAIT)  # also turn-right, not preferred
+    _write(tmp_path, config, "spare", "turn-right", spare)  # also turn-right, after the named
+    _write(tmp_path, config, "turn-left-robust", "turn-left", other)  # turn-left too
     (tmp_path / "broken.yaml").write_text("legs: [oops\n")  # skipped, not an error
     hints = folder_hints(config, preset("turn-left"), tmp_path / "turn-left.yaml")
     assert [h.describe() for h in hints] == [
         f"{tmp_path}/turn-left.yaml",
+        f"{tmp_path}/turn-left-robust.yaml",
         f"{tmp_path}/turn-right.yaml (mirror)",  # named after the preset: first
+        f"{tmp_path}/spare.yaml (mirror)",
         f"{tmp_path}/turn-left.yaml (rotate)",
+        f"{tmp_path}/turn-left-robust.yaml (rotate)",
         f"{tmp_path}/turn-right.yaml (mirror+rotate)",
+        f"{tmp_path}/spare.yaml (mirror+rotate)",
     ]
     assert [h.pairs for h in hints] == [
         GAIT,
+        other,
         image_pairs(other, mirror),
+        image_pairs(spare, mirror),
         image_pairs(GAIT, rotate),
+        image_pairs(other, rotate),
         image_pairs(other, both),
+        image_pairs(spare, both),
     ]
-    # a new file: the images of the gaits beside it; a gait twice (every leg alike) once
-    _write(
-        tmp_path,
-        config,
-        "turn-right",
-        "turn-right",
-        {leg: ("extend", "extend") for leg in config.legs},
-    )
+    # a new file: the gaits for the reward beside it, then the images; a gait twice once
+    # (every leg alike: its images are itself)
+    alike = {leg: ("extend", "extend") for leg in config.legs}
+    _write(tmp_path, config, "turn-right", "turn-right", alike)
+    (tmp_path / "spare.yaml").unlink()
     fresh = folder_hints(config, preset("turn-left"), tmp_path / "new.yaml")
     assert [h.describe() for h in fresh] == [
+        f"{tmp_path}/turn-left.yaml",  # named after the preset: first
+        f"{tmp_path}/turn-left-robust.yaml",
         f"{tmp_path}/turn-right.yaml (mirror)",
         f"{tmp_path}/turn-left.yaml (rotate)",
+        f"{tmp_path}/turn-left-robust.yaml (rotate)",
     ]
     assert folder_hints(config, preset("forward"), tmp_path / "forward.yaml") == ()
+
+
+def test_a_folder_of_many_gaits_gives_at_most_max_hints(
+    tmp_path: Path, config: RobotConfig
+) -> None:
+    names = config.primitive_names
+    for k in range(MAX_HINTS + 3):
+        pairs = {leg: (names[k % len(names)], names[k // len(names)]) for leg in config.legs}
+        _write(tmp_path, config, f"forward-{k:02d}", "forward", pairs)
+    hints = folder_hints(config, preset("forward"), tmp_path / "forward.yaml")
+    assert len(hints) == MAX_HINTS
+    assert [h.file.name for h in hints] == [f"forward-{k:02d}.yaml" for k in range(MAX_HINTS)]
 
 
 def test_a_robot_without_images_gets_the_own_gait_only(tmp_path: Path) -> None:

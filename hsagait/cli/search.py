@@ -170,8 +170,8 @@ def search_cmd(
     hint: Path | None = typer.Option(
         None,
         "--hint",
-        help="A searched gait the model tries early (default: the output file's gait, when it "
-        "was searched for the same reward).",
+        help="A searched gait the model tries early (default: the gaits in the output's folder "
+        "searched for the same reward, and the mirror images of the others; at most 8).",
     ),
     no_hint: bool = typer.Option(
         False, "--no-hint", help="Search from scratch: try no earlier gait first."

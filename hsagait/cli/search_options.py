@@ -39,7 +39,7 @@ MEASURE_CYCLES_OPTION = typer.Option(
 MEASURE_REPEATS_OPTION = typer.Option(
     None, "--measure-repeats", help="Runs when re-measuring the final gait (default: 3)."
 )
-REPLACE = "Write the new gait even over a better one (same reward) already there [else kept]."
+REPLACE = "Write the new gait even over a better one (same reward) already there (else kept)."
 REPLACE_OPTION = typer.Option(False, "--replace", help=REPLACE)
 METHOD_OPTION = typer.Option(
     None,

@@ -21,6 +21,9 @@ from hsagait.gait import Gait, Pair, load_gait
 from hsagait.reward import PRESETS, Reward, preset, reward_from_dict
 
 Pairs = dict[str, Pair]
+# The most hints a search tries (one evaluation each): a folder holding many gaits for a
+# reward does not spend the budget on them.
+MAX_HINTS = 8
 
 
 @dataclass(frozen=True)
@@ -93,10 +96,11 @@ def searched_gait(path: Path, config: RobotConfig) -> tuple[Pairs, Reward] | Non
 
 
 def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, ...]:
-    """The hints for a search for ``reward`` writing ``out``: the gait at ``out`` when it was
-    searched for the same reward, then for each mirror image one gait in ``out``'s folder whose
-    reward is that image of ``reward`` (``out`` first, then the file named after that
-    reward's preset, then the others by name), seen through the image; no gait twice."""
+    """The hints for a search for ``reward`` writing ``out`` (at most ``MAX_HINTS``, no gait
+    twice): every searched gait in ``out``'s folder for ``reward``, then for each mirror image
+    every gait there whose reward is that image of ``reward``, seen through the image; each
+    time ``out`` first, then the file named after the reward's preset, then the others by
+    name."""
     hints: list[Hint] = []
     loaded: dict[Path, tuple[Pairs, Reward] | None] = {}
 
@@ -106,24 +110,30 @@ def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, 
             loaded[path] = searched_gait(path, config)
         return loaded[path]
 
-    own = searched(out)
-    if own is not None and own[1].same_as(reward):
-        hints.append(Hint(own[0], out))
+    def add(path: Path, wanted: Reward, image: Symmetry | None) -> None:
+        found = searched(path)
+        if found is None or not found[1].same_as(wanted) or len(hints) >= MAX_HINTS:
+            return
+        pairs = found[0] if image is None else image_pairs(found[0], image)
+        if all(h.pairs != pairs for h in hints):
+            hints.append(Hint(pairs, path, None if image is None else image.name))
+
     folder = out.parent
     others = (
         sorted(p for p in folder.glob("*.yaml") if p.name != out.name) if folder.is_dir() else []
     )
+
+    def in_turn(wanted: Reward) -> list[Path]:
+        """``out``, the file named after ``wanted``'s preset, the others by name."""
+        named = [p for p in others if p.stem == _preset_name(wanted)]
+        return [out, *named, *(p for p in others if p not in named)]
+
+    for path in in_turn(reward):
+        add(path, reward, None)
     for image in images(config):
         wanted = image_reward(reward, image)
-        named = [p for p in others if p.stem == _preset_name(wanted)]
-        for path in [out, *named, *(p for p in others if p not in named)]:
-            found = searched(path)
-            if found is None or not found[1].same_as(wanted):
-                continue
-            pairs = image_pairs(found[0], image)
-            if all(h.pairs != pairs for h in hints):
-                hints.append(Hint(pairs, path, image.name))
-            break
+        for path in in_turn(wanted):
+            add(path, wanted, image)
     return tuple(hints)
 
 
