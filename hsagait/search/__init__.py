@@ -3,8 +3,8 @@
 - :mod:`~hsagait.search.algorithm`: Algorithm 1 and refinement rounds, pure functions of an
   ``evaluate(pairs)`` callable (no robot, log or screen);
 - :mod:`~hsagait.search.methods`: the methods by name (the model method, Algorithm 1) and the
-  robot-time budget; :mod:`~hsagait.search.hints`: the model's first guesses (the output
-  file's gait and the robot's mirror images of the gaits beside it);
+  robot-time budget; :mod:`~hsagait.search.hints`: the model's first guesses (the searched
+  gaits beside the output for its reward, and the robot's mirror images of the others);
 - :mod:`~hsagait.search.plan`: what to search (new, refine, resume, the six presets), every
   setting's default and every rule a resume must keep, checked before the robot moves;
 - :mod:`~hsagait.search.log`: the JSON-lines search log as typed records, written and read

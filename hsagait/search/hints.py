@@ -1,7 +1,9 @@
 """First guesses for the model search: gaits that walked before (docs/search.md, "Hints").
 
-The gait already at the output path, when it was searched for the same reward, and the
-robot's mirror images (the config's ``symmetry``) of the gaits beside it. A gait searched
+The searched gaits in the output's folder for the same reward (the one at the output path
+first: a lab's last result, the shipped ``<preset>.yaml`` and ``<preset>-robust.yaml``),
+and the robot's mirror images (the config's ``symmetry``) of the gaits there whose reward
+is an image of it; at most ``MAX_HINTS``. A gait searched
 for turn-right, reflected across the body's x axis (legs A <-> B, C <-> D, tilt left <->
 right), is what the mirrored robot would turn left with; a backward gait turned half a turn
 is a forward one. On a real robot the legs differ, so an image is a first guess (one

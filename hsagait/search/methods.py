@@ -20,8 +20,8 @@
   measures no gait for the first time and changes nothing ends the search before the
   budget, since every next pass would only measure the current gait again (the robot time
   left is the lab's; docs/search.md).
-  ``hints`` (gaits that walked before: the gait already at the output path when it was
-  searched for the same reward, and the robot's mirror images of the gaits beside it,
+  ``hints`` (gaits that walked before: the searched gaits in the output's folder for the
+  same reward, and the robot's mirror images of the others there,
   :mod:`hsagait.search.hints`) are measured right after the start gait, as the model's
   first trials: one evaluation each, inside the budget.
 

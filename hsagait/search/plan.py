@@ -278,8 +278,8 @@ def new_plans(
     Missing output folders (the default ``gaits/`` and ``logs/`` too) are created as their
     paths are checked, after the settings and the reward; each plan's ``created`` lists those
     it made, for the command to say so. The model method's hints (see :func:`hint_for`) are
-    ``hint``'s gait, else the output file's when it was searched for the same reward and
-    the robot's mirror images of the gaits beside it."""
+    ``hint``'s gait, else the searched gaits in the output's folder for the same reward and
+    the robot's mirror images of the others there (at most ``MAX_HINTS``)."""
     settings.check()
     if hint is not None and not use_hint:
         raise SearchError("{hint} and {no_hint} contradict: give one", fields=("hint", "no_hint"))
@@ -338,8 +338,9 @@ def hint_for(config: RobotConfig, plan: SearchPlan, given: Path | None) -> tuple
     A gait that walked before is a better first guess than random ones, and costs one
     evaluation to check (docs/search.md, "Hints"). ``given`` must be a searched gait for this
     robot's legs (refused otherwise) and is the only hint; without it,
-    :func:`~hsagait.search.hints.folder_hints`: the gait already at the output path when it
-    was searched for the same reward, and the robot's mirror images of the gaits beside it.
+    :func:`~hsagait.search.hints.folder_hints`: the searched gaits in the output's folder
+    for the same reward (the output file's first) and the robot's mirror images of the
+    others there.
     The paper's method takes none (Algorithm 1 exactly); a given hint is refused there.
     """
     if given is not None:
