@@ -25,14 +25,13 @@ import statistics
 import subprocess
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import search_quality as sq
 import yaml
 
-from hsagait.fileio import atomic_write_text
-from hsagait.gait import Pair, load_gait
+from hsagait.gait import Pair, load_gait, save_gait
 from hsagait.reward import PRESETS, preset
 
 LIBRARY = sq.LIBRARY
@@ -116,16 +115,22 @@ def install(pick: Candidate, name: str) -> Path:
         if old:
             for path in (REPO / old, (REPO / old).with_suffix(".png")):
                 path.unlink(missing_ok=True)
-    data = yaml.safe_load(pick.path.read_text())
-    log = data.get("provenance", {}).get("log")
+    gait = load_gait(pick.path, sq._config(0, False))
+    provenance = dict(gait.provenance)
+    log = provenance.get("log")
     if log and pick.run is not None:
         source = pick.run / log
         for path in (source, source.with_suffix(".png")):
             if path.is_file():
                 shutil.copy(path, LIBRARY / "logs" / path.name)
-        data["provenance"]["log"] = f"gaits/logs/{source.name}"
-    data["name"] = f"{name}{SUFFIX}"
-    atomic_write_text(out, yaml.safe_dump(data, sort_keys=False, width=100))
+        provenance["log"] = f"gaits/logs/{source.name}"
+    # The search's online estimate is its robot's: another robot starts its own.
+    save_gait(
+        replace(
+            gait, name=f"{name}{SUFFIX}", provenance=provenance, online=None, ignored_online=None
+        ),
+        out,
+    )
     return out
 
 
