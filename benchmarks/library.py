@@ -29,7 +29,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import search_quality as sq
-import yaml
 
 from hsagait.gait import Pair, load_gait, save_gait
 from hsagait.reward import PRESETS, preset
@@ -111,7 +110,7 @@ def install(pick: Candidate, name: str) -> Path:
     (those of the gait it replaces removed)."""
     out = LIBRARY / f"{name}{SUFFIX}.yaml"
     if out.is_file():
-        old = yaml.safe_load(out.read_text()).get("provenance", {}).get("log")
+        old = load_gait(out, sq._config(0, False), online=False).provenance.get("log")
         if old:
             for path in (REPO / old, (REPO / old).with_suffix(".png")):
                 path.unlink(missing_ok=True)
@@ -151,24 +150,19 @@ def main() -> None:
             jobs = [(s, name, c.pairs) for c in found for s in seeds]
             values = dict(zip(jobs, pool.map(value, jobs, chunksize=4), strict=True))
             best = {s: max(values[(s, name, c.pairs)] for c in found) for s in seeds}
-            scored = sorted(
-                (
-                    (statistics.fmean(values[(s, name, c.pairs)] / best[s] for s in seeds), c)
-                    for c in found
-                ),
-                key=lambda t: -t[0],
-            )
+            fractions = {c: [values[(s, name, c.pairs)] / best[s] for s in seeds] for c in found}
+            ranked = sorted(found, key=lambda c: -statistics.fmean(fractions[c]))
             print(f"{name}: {len(found)} gaits, mean fraction of each robot's best over {seeds}")
-            shipped = [t for t in scored if t[1].robot is None]
-            for score, c in scored[:4] + [t for t in shipped if t not in scored[:4]]:
-                rank = scored.index((score, c)) + 1
-                fractions = [values[(s, name, c.pairs)] / best[s] for s in seeds]
+            for rank, c in enumerate(ranked, start=1):
+                if rank > 4 and c.robot is not None:
+                    continue  # the four best, and the shipped gaits wherever they rank
                 source = "shipped " + c.path.name if c.robot is None else f"robot {c.robot}"
                 print(
-                    f"  {rank:2d}. {score:.3f} (worst {min(fractions):.3f}) {source}: "
+                    f"  {rank:2d}. {statistics.fmean(fractions[c]):.3f} "
+                    f"(worst {min(fractions[c]):.3f}) {source}: "
                     + json.dumps({leg: list(p) for leg, p in c.pairs})
                 )
-            picks[name] = scored[0][1]
+            picks[name] = ranked[0]
     if args.install:
         for name, pick in picks.items():
             if pick.robot is None:

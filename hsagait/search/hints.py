@@ -113,8 +113,10 @@ def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, 
         return loaded[path]
 
     def add(path: Path, wanted: Reward, image: Symmetry | None) -> None:
+        if len(hints) >= MAX_HINTS:
+            return  # full: the files left need not be read
         found = searched(path)
-        if found is None or not found[1].same_as(wanted) or len(hints) >= MAX_HINTS:
+        if found is None or not found[1].same_as(wanted):
             return
         pairs = found[0] if image is None else image_pairs(found[0], image)
         if all(h.pairs != pairs for h in hints):
