@@ -1,19 +1,23 @@
-"""Gaits for any robot: the shipped ``gaits/<preset>-robust.yaml`` (docs/benchmarks.md, *The
+"""Gaits for any robot: the shipped ``gaits/<preset>-robust*.yaml`` (docs/benchmarks.md, *The
 shipped library*).
 
 The six ``gaits/<preset>.yaml`` were searched on simulated robot 0 and are the search's best
-first guesses there; on another robot a gait that walks well on most robots is a better one.
+first guesses there; on another robot gaits that walk well on most robots are better ones.
 This script searches the six presets on other simulated robots, twice each (``hsagait search
 --reward all --seed S --rounds 3``: from a copy of the shipped library, so with its hints, and
 from scratch with ``--no-hint``, for other basins; each with its log), values every gait the
 searches wrote on every one of those robots (as ``search_quality.py`` values gaits: 5 places
-x 5 evaluations, ground truth) and, for each preset, picks the gait with the best mean
-fraction of the best gait on each robot. ``--install`` writes the picks as
-``gaits/<preset>-robust.yaml`` with their logs in ``gaits/logs/``; the search tries them as
-hints too (docs/search.md, *Hints*). Keep these robots apart from ``search_quality.py``'s
-(1-10), which judges the search with these hints.
+x 5 evaluations, ground truth; cached in ``WORK/values.json``) and, for each preset, picks
+``--keep`` gaits: first the one with the best mean fraction of the best gait on each robot,
+then each time the one that most raises the mean, over the robots, of the best fraction among
+the picks (a search tries them all first, so a second pick is worth what it adds where the
+first walks badly). ``--install`` writes the picks as ``gaits/<preset>-robust.yaml``,
+``gaits/<preset>-robust2.yaml``, ... with their logs in ``gaits/logs/`` (a pick that is the
+shipped ``<preset>.yaml`` is not written again); the search tries them as hints too
+(docs/search.md, *Hints*). Keep these robots apart from ``search_quality.py``'s (1-10),
+which judges the search with these hints.
 
-    python benchmarks/library.py --seeds 11,12,13,14,15,16,17,18,19,20 --work /tmp/lib
+    python benchmarks/library.py --seeds 11,12,...,30 --work /tmp/lib [--keep 3] [--install]
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from pathlib import Path
 
 import search_quality as sq
 
-from hsagait.gait import Pair, load_gait, save_gait
+from hsagait.gait import Gait, Pair, load_gait, save_gait
 from hsagait.reward import PRESETS, preset
 
 LIBRARY = sq.LIBRARY
@@ -76,13 +80,18 @@ def search_robot(args: tuple[int, Path, str]) -> int:
     return seed
 
 
+def robust_files(name: str) -> list[Path]:
+    """The shipped ``<name>-robust*.yaml`` files, in the order the search tries them."""
+    return sorted(LIBRARY.glob(f"{name}{SUFFIX}*.yaml"))
+
+
 def candidates(work: Path, seeds: list[int], name: str) -> list[Candidate]:
     """The shipped gaits for preset ``name``, then every gait the robots' searches wrote for
     it (the file, or the new gait that lost to the old one, kept in ``.history``); no gait
     twice (a search that found a shipped gait again counts as the shipped one)."""
     config = sq._config(0, False)
     found: list[Candidate] = []
-    for path in (LIBRARY / f"{name}.yaml", LIBRARY / f"{name}{SUFFIX}.yaml"):
+    for path in (LIBRARY / f"{name}.yaml", *robust_files(name)):
         if path.is_file():
             gait = load_gait(path, config, online=False)
             if gait.legs is not None:
@@ -105,32 +114,91 @@ def value(job: tuple[int, str, tuple[tuple[str, Pair], ...]]) -> float:
     return statistics.fmean(sq.places(sq._config(seed, False), preset(name), dict(pairs), 0.0))
 
 
-def install(pick: Candidate, name: str) -> Path:
-    """Write ``pick`` as ``gaits/<name>-robust.yaml``, its log and plot beside the library's
-    (those of the gait it replaces removed)."""
-    out = LIBRARY / f"{name}{SUFFIX}.yaml"
-    if out.is_file():
-        old = load_gait(out, sq._config(0, False), online=False).provenance.get("log")
-        if old:
-            for path in (REPO / old, (REPO / old).with_suffix(".png")):
-                path.unlink(missing_ok=True)
-    gait = load_gait(pick.path, sq._config(0, False))
+Job = tuple[int, str, tuple[tuple[str, Pair], ...]]
+
+
+def values(pool: ProcessPoolExecutor, jobs: list[Job], cache: Path) -> dict[Job, float]:
+    """:func:`value` of each job, those in ``cache`` (a JSON file, rewritten with the new
+    ones) read from it: the valuation is seeded, so a value once measured stays."""
+    stored: dict[str, float] = json.loads(cache.read_text()) if cache.is_file() else {}
+
+    def key(job: Job) -> str:
+        return json.dumps([job[0], job[1], [list(leg) for leg in job[2]]])
+
+    todo = [job for job in jobs if key(job) not in stored]
+    for job, v in zip(todo, pool.map(value, todo, chunksize=4), strict=True):
+        stored[key(job)] = v
+    if todo:
+        tmp = cache.with_suffix(".tmp")
+        tmp.write_text(json.dumps(stored, indent=0))
+        tmp.replace(cache)
+    return {job: stored[key(job)] for job in jobs}
+
+
+def pick(fractions: dict[Candidate, list[float]], keep: int) -> list[tuple[Candidate, float]]:
+    """``keep`` candidates, each with the mean over the robots of the best fraction among the
+    picks so far: first the best mean fraction, then each time the one that raises that most
+    (ties to the better mean fraction)."""
+    ranked = sorted(fractions, key=lambda c: -statistics.fmean(fractions[c]))
+    picks: list[tuple[Candidate, float]] = []
+    cover = [-float("inf")] * len(next(iter(fractions.values())))
+    for _ in range(min(keep, len(ranked))):
+        chosen = max(
+            (c for c in ranked if all(c != p for p, _ in picks)),
+            key=lambda c: statistics.fmean(map(max, cover, fractions[c])),
+        )
+        cover = list(map(max, cover, fractions[chosen]))
+        picks.append((chosen, statistics.fmean(cover)))
+    return picks
+
+
+@dataclass(frozen=True)
+class Install:
+    """What installing a pick writes: the gait, and its log and plot (name, bytes)."""
+
+    gait: Gait
+    files: tuple[tuple[str, bytes], ...]
+
+
+def prepare(c: Candidate, name: str, out_name: str) -> Install:
+    """The pick as ``out_name``, read before anything is written (a pick may be a shipped
+    ``-robust`` file that installing replaces)."""
+    gait = load_gait(c.path, sq._config(0, False))
     provenance = dict(gait.provenance)
     log = provenance.get("log")
-    if log and pick.run is not None:
-        source = pick.run / log
+    files: list[tuple[str, bytes]] = []
+    if log:
+        source = (REPO if c.run is None else c.run) / log
         for path in (source, source.with_suffix(".png")):
             if path.is_file():
-                shutil.copy(path, LIBRARY / "logs" / path.name)
+                files.append((path.name, path.read_bytes()))
         provenance["log"] = f"gaits/logs/{source.name}"
     # The search's online estimate is its robot's: another robot starts its own.
-    save_gait(
-        replace(
-            gait, name=f"{name}{SUFFIX}", provenance=provenance, online=None, ignored_online=None
-        ),
-        out,
-    )
-    return out
+    gait = replace(gait, name=out_name, provenance=provenance, online=None, ignored_online=None)
+    return Install(gait, tuple(files))
+
+
+def install(picks: list[Candidate], name: str) -> list[Path]:
+    """Write ``picks`` as ``gaits/<name>-robust.yaml``, ``-robust2.yaml``, ... (a pick that is
+    the shipped ``<name>.yaml`` is a hint already: skipped), each with its log and plot in
+    ``gaits/logs/``; the ``-robust`` files and logs they replace are removed."""
+    shipped = LIBRARY / f"{name}.yaml"
+    chosen = [c for c in picks if c.path != shipped]
+    outs = [f"{name}{SUFFIX}{'' if i == 0 else i + 1}" for i in range(len(chosen))]
+    ready = [prepare(c, name, out) for c, out in zip(chosen, outs, strict=True)]
+    for old in robust_files(name):
+        log = load_gait(old, sq._config(0, False), online=False).provenance.get("log")
+        if log:
+            for path in (REPO / log, (REPO / log).with_suffix(".png")):
+                path.unlink(missing_ok=True)
+        old.unlink()
+    written: list[Path] = []
+    for item, out in zip(ready, outs, strict=True):
+        for file_name, data in item.files:
+            (LIBRARY / "logs" / file_name).write_bytes(data)
+        save_gait(item.gait, LIBRARY / f"{out}.yaml")
+        written.append(LIBRARY / f"{out}.yaml")
+    return written
 
 
 def main() -> None:
@@ -138,37 +206,50 @@ def main() -> None:
     parser.add_argument("--seeds", default="11,12,13,14,15,16,17,18,19,20")
     parser.add_argument("--work", type=Path, required=True, help="folder for the searches")
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--install", action="store_true", help="write gaits/<preset>-robust.yaml")
+    parser.add_argument("--keep", type=int, default=3, help="gaits picked per preset")
+    parser.add_argument("--install", action="store_true", help="write gaits/<preset>-robust*.yaml")
     args = parser.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
+    if args.keep < 1:
+        raise SystemExit(f"--keep {args.keep}: must be at least 1")
     work = args.work.resolve()
+    work.mkdir(parents=True, exist_ok=True)
     with ProcessPoolExecutor(args.jobs) as pool:
         list(pool.map(search_robot, [(s, work, run) for s in seeds for run in RUNS]))
-        picks: dict[str, Candidate] = {}
+        picks: dict[str, list[Candidate]] = {}
         for name in PRESETS:
             found = candidates(work, seeds, name)
             jobs = [(s, name, c.pairs) for c in found for s in seeds]
-            values = dict(zip(jobs, pool.map(value, jobs, chunksize=4), strict=True))
-            best = {s: max(values[(s, name, c.pairs)] for c in found) for s in seeds}
-            fractions = {c: [values[(s, name, c.pairs)] / best[s] for s in seeds] for c in found}
+            valued = values(pool, jobs, work / "values.json")
+            best = {s: max(valued[(s, name, c.pairs)] for c in found) for s in seeds}
+            fractions = {c: [valued[(s, name, c.pairs)] / best[s] for s in seeds] for c in found}
             ranked = sorted(found, key=lambda c: -statistics.fmean(fractions[c]))
             print(f"{name}: {len(found)} gaits, mean fraction of each robot's best over {seeds}")
             for rank, c in enumerate(ranked, start=1):
                 if rank > 4 and c.robot is not None:
                     continue  # the four best, and the shipped gaits wherever they rank
-                source = "shipped " + c.path.name if c.robot is None else f"robot {c.robot}"
                 print(
                     f"  {rank:2d}. {statistics.fmean(fractions[c]):.3f} "
-                    f"(worst {min(fractions[c]):.3f}) {source}: "
-                    + json.dumps({leg: list(p) for leg, p in c.pairs})
+                    f"(worst {min(fractions[c]):.3f}) {describe(c)}"
                 )
-            picks[name] = ranked[0]
+            chosen = pick(fractions, args.keep)
+            for i, (c, cover) in enumerate(chosen, start=1):
+                worst = min(max(fractions[p][k] for p, _ in chosen[:i]) for k in range(len(seeds)))
+                print(
+                    f"  pick {i}: {describe(c)}; with the picks before it {cover:.3f} "
+                    f"(worst {worst:.3f})"
+                )
+            picks[name] = [c for c, _ in chosen]
     if args.install:
-        for name, pick in picks.items():
-            if pick.robot is None:
-                print(f"{name}: the shipped {pick.path.name} stays")
-                continue
-            print(f"{name}: wrote {install(pick, name)} (robot {pick.robot}'s search)")
+        for name, chosen in picks.items():
+            written = install(chosen, name)
+            print(f"{name}: wrote " + (", ".join(str(p) for p in written) or "nothing"))
+
+
+def describe(c: Candidate) -> str:
+    """``shipped forward.yaml`` or ``robot 13``, and the gait's pairs."""
+    source = "shipped " + c.path.name if c.robot is None else f"robot {c.robot}"
+    return f"{source}: " + json.dumps({leg: list(p) for leg, p in c.pairs})
 
 
 if __name__ == "__main__":

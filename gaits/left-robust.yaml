@@ -1,35 +1,35 @@
 format: 1
 name: left-robust
 legs:
-  A: [tilt_right, tilt_right]
-  B: [tilt_left, tilt_left]
-  C: [extend, neutral]
-  D: [tilt_left, extend]
+  A: [tilt_left, extend]
+  B: [extend, contract]
+  C: [tilt_left, tilt_left]
+  D: [tilt_right, tilt_right]
 steps:
-- [1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0]
-- [1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.5, 0.5, 0.5, 0.5, 1.0, 0.0, 1.0, 0.0]
+- [0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
+- [1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
 - [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
 step_delay: 0.1
 reward:
   preset: left
   coefficients: {a: 0.0, b: 1.0, c: 0.0, d: -0.1, e: 0.0, f: -0.1}
 velocity:
-  mean: [0.0002099942005606492, 0.004003879926704402, 0.01986208949629263]
-  std: [0.0002094804244561426, 0.00038319081567211345, 0.0012030408263172944]
+  mean: [-0.00016961802546007279, 0.00472702531396487, -0.015243899747326583]
+  std: [5.996636953881313e-05, 0.0001619323784014301, 0.0004592157635425588]
   cycles: 5
   repeats: 3
   step_delay: 0.1
 provenance:
   robot: sim
-  seed: 13
-  date: '2026-12-21T15:31:24.263+00:00'
+  seed: 15
+  date: '2026-12-21T15:32:46.875+00:00'
   command: search
   source_gait: null
-  evaluations: 524
+  evaluations: 499
   rounds: 3
   method: model
   cycles_per_evaluation: 3
-  search_reward: 0.025777145591144753
+  search_reward: 0.028783139034047025
   round_rewards:
-  - {before: -0.00014400110109870985, after: 0.025777145591144753}
-  log: gaits/logs/search-left-20261221-153032-198.jsonl
+  - {before: 0.00020945681926312854, after: 0.028783139034047025}
+  log: gaits/logs/search-left-20261221-153205-759.jsonl

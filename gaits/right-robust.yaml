@@ -3,33 +3,33 @@ name: right-robust
 legs:
   A: [extend, contract]
   B: [tilt_right, extend]
-  C: [tilt_left, tilt_left]
-  D: [tilt_right, tilt_right]
+  C: [tilt_left, tilt_front]
+  D: [tilt_right, extend]
 steps:
 - [1.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
-- [0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
+- [0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0]
 - [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
 step_delay: 0.1
 reward:
   preset: right
   coefficients: {a: 0.0, b: -1.0, c: 0.0, d: -0.1, e: 0.0, f: -0.1}
 velocity:
-  mean: [-0.0005265567810427873, -0.003908700722137754, 0.012254604550580042]
-  std: [0.00019875630259577476, 0.00021706975510917467, 0.0007829049760543665]
+  mean: [-0.00020677779036142185, -0.0033206872089847077, 0.0004383646203954747]
+  std: [0.0005533932392774578, 0.0007558460778718056, 0.014910675972149498]
   cycles: 5
   repeats: 3
   step_delay: 0.1
 provenance:
   robot: sim
-  seed: 15
-  date: '2026-12-21T15:33:00.935+00:00'
+  seed: 28
+  date: '2026-12-21T16:58:01.508+00:00'
   command: search
   source_gait: null
-  evaluations: 351
+  evaluations: 494
   rounds: 3
   method: model
   cycles_per_evaluation: 3
-  search_reward: 0.026008860313605085
+  search_reward: 0.0234778298824071
   round_rewards:
-  - {before: -0.00023967402903757518, after: 0.026008860313605085}
-  log: gaits/logs/search-right-20261221-153205-759.jsonl
+  - {before: 4.1614601082883986e-05, after: 0.0234778298824071}
+  log: gaits/logs/search-right-20261221-165716-053.jsonl

@@ -1,7 +1,7 @@
 """First guesses for the model search: gaits that walked before (docs/search.md, "Hints").
 
 The searched gaits in the output's folder for the same reward (the one at the output path
-first: a lab's last result, the shipped ``<preset>.yaml`` and ``<preset>-robust.yaml``),
+first: a lab's last result, the shipped ``<preset>.yaml`` and ``<preset>-robust*.yaml``),
 and the robot's mirror images (the config's ``symmetry``) of the gaits there whose reward
 is an image of it; at most ``MAX_HINTS``. A gait searched
 for turn-right, reflected across the body's x axis (legs A <-> B, C <-> D, tilt left <->
