@@ -160,7 +160,7 @@ class Install:
     files: tuple[tuple[str, bytes], ...]
 
 
-def prepare(c: Candidate, name: str, out_name: str) -> Install:
+def prepare(c: Candidate, out_name: str) -> Install:
     """The pick as ``out_name``, read before anything is written (a pick may be a shipped
     ``-robust`` file that installing replaces)."""
     gait = load_gait(c.path, sq._config(0, False))
@@ -185,7 +185,7 @@ def install(picks: list[Candidate], name: str) -> list[Path]:
     shipped = LIBRARY / f"{name}.yaml"
     chosen = [c for c in picks if c.path != shipped]
     outs = [f"{name}{SUFFIX}{'' if i == 0 else i + 1}" for i in range(len(chosen))]
-    ready = [prepare(c, name, out) for c, out in zip(chosen, outs, strict=True)]
+    ready = [prepare(c, out) for c, out in zip(chosen, outs, strict=True)]
     for old in robust_files(name):
         log = load_gait(old, sq._config(0, False), online=False).provenance.get("log")
         if log:
