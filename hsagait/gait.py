@@ -541,11 +541,12 @@ def save_with_backup(gait: Gait, out: Path, keep: int = HISTORY_VERSIONS) -> Pat
 
 
 def gait_files(folder: Path) -> list[Path]:
-    """The gait files (*.yaml) of a folder, sorted by name."""
+    """The gait files (*.yaml) of a folder, sorted by name without the suffix (so
+    ``forward.yaml`` comes before ``forward-robust.yaml``)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise GaitError(f"{folder}: not a folder")
-    return sorted(p for p in folder.glob("*.yaml") if p.is_file())
+    return sorted((p for p in folder.glob("*.yaml") if p.is_file()), key=lambda p: p.stem)
 
 
 def describe_pairs(pairs: Mapping[str, Sequence[str]]) -> str:

@@ -9,6 +9,7 @@ from hsagait.errors import GaitError
 from hsagait.gait import (
     Gait,
     Velocity,
+    gait_files,
     gait_from_pairs,
     gait_to_dict,
     load_gait,
@@ -171,3 +172,14 @@ def test_save_keeps_the_file_mode_and_follows_symlinks(config, tmp_path):
     save_gait(gait.with_(name="through-link"), link)
     assert link.is_symlink()
     assert load_gait(path, config).name == "through-link"
+
+
+def test_gait_files_lists_a_gait_before_its_variants(tmp_path: Path) -> None:
+    for name in ("forward-robust2.yaml", "forward.yaml", "forward-robust.yaml", "notes.txt"):
+        (tmp_path / name).write_text("{}\n")
+    (tmp_path / "folder.yaml").mkdir()  # not a file
+    assert [p.name for p in gait_files(tmp_path)] == [
+        "forward.yaml",
+        "forward-robust.yaml",
+        "forward-robust2.yaml",
+    ]
