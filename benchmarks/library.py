@@ -34,6 +34,7 @@ from pathlib import Path
 
 import search_quality as sq
 
+from hsagait.fileio import atomic_write_bytes, atomic_write_text
 from hsagait.gait import Gait, Pair, load_gait, save_gait
 from hsagait.reward import PRESETS, preset
 
@@ -74,7 +75,7 @@ def search_robot(args: tuple[int, Path, str]) -> int:
         for name in PRESETS:
             shutil.copy(LIBRARY / f"{name}.yaml", folder / "gaits" / f"{name}.yaml")
     result = subprocess.run(command, cwd=folder, capture_output=True, text=True)
-    done.write_text(result.stdout + result.stderr + f"\nrc {result.returncode}\n")
+    atomic_write_text(done, result.stdout + result.stderr + f"\nrc {result.returncode}\n")
     if result.returncode:
         raise SystemExit(f"robot {seed}: {' '.join(command)} failed, see {done}")
     return seed
@@ -108,13 +109,13 @@ def candidates(work: Path, seeds: list[int], name: str) -> list[Candidate]:
     return list(unique.values())
 
 
-def value(job: tuple[int, str, tuple[tuple[str, Pair], ...]]) -> float:
+Job = tuple[int, str, tuple[tuple[str, Pair], ...]]  # robot, preset, the gait's pairs
+
+
+def value(job: Job) -> float:
     """The gait's value on robot ``seed`` (search_quality's: the mean over its places)."""
     seed, name, pairs = job
     return statistics.fmean(sq.places(sq._config(seed, False), preset(name), dict(pairs), 0.0))
-
-
-Job = tuple[int, str, tuple[tuple[str, Pair], ...]]
 
 
 def values(pool: ProcessPoolExecutor, jobs: list[Job], cache: Path) -> dict[Job, float]:
@@ -129,9 +130,7 @@ def values(pool: ProcessPoolExecutor, jobs: list[Job], cache: Path) -> dict[Job,
     for job, v in zip(todo, pool.map(value, todo, chunksize=4), strict=True):
         stored[key(job)] = v
     if todo:
-        tmp = cache.with_suffix(".tmp")
-        tmp.write_text(json.dumps(stored, indent=0))
-        tmp.replace(cache)
+        atomic_write_text(cache, json.dumps(stored, indent=0))
     return {job: stored[key(job)] for job in jobs}
 
 
@@ -195,7 +194,7 @@ def install(picks: list[Candidate], name: str) -> list[Path]:
     written: list[Path] = []
     for item, out in zip(ready, outs, strict=True):
         for file_name, data in item.files:
-            (LIBRARY / "logs" / file_name).write_bytes(data)
+            atomic_write_bytes(LIBRARY / "logs" / file_name, data)
         save_gait(item.gait, LIBRARY / f"{out}.yaml")
         written.append(LIBRARY / f"{out}.yaml")
     return written
