@@ -3,6 +3,7 @@ resume for every method, and the settings a search refuses."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -23,10 +24,14 @@ from hsagait.search.methods import (
     METHODS,
     MODEL,
     PAPER,
+    RACE,
+    RACE_BLOCK,
+    RACE_BLOCKS,
     SETTLED,
     SINGLE,
     MethodSettings,
     model_search,
+    restarted_search,
 )
 from hsagait.search.plan import RunSettings, new_plans, parse_budget, resume_plan
 from tests.search_fakes import header_only_log, transition_rig
@@ -558,3 +563,107 @@ def test_the_cli_says_which_gait_it_tries_first_and_a_resume_keeps_it(
         run("--config", "truth.yaml", "search", "--resume", "b.jsonl", "--no-hint"),
         r"--no-hint: the log b.jsonl was started with the hints /.*/gaits/forward.yaml, /.*",
     )
+
+
+def test_attempts_are_whole_rounds_of_the_model_with_restarts(config) -> None:  # type: ignore[no-untyped-def]
+    names, legs = config.primitive_names, config.legs
+    model = MethodSettings(MODEL)
+    assert [model.attempts(names, legs, b) for b in (1, 196, 391, 392, 588)] == [1, 1, 1, 2, 3]
+    assert MethodSettings(MODEL, restart=False).attempts(names, legs, 588) == 1
+    assert MethodSettings(PAPER).attempts(names, legs, 588) == 1
+
+
+def test_restarts_race_their_results_instead_of_trusting_their_means(
+    config,
+    monkeypatch,  # type: ignore[no-untyped-def]
+) -> None:
+    """Two attempts (stand-ins for model_search: each measures its own gait and stops early).
+    The first attempt's measurements are inflated (the table was kind then), so by their
+    means it would win; the race, each result in turn in blocks of two, the second scored,
+    finds the better gait. The second attempt gets the robot time the first left."""
+    good = {leg: ("extend", "contract") for leg in config.legs}
+    lucky = {leg: ("contract", "extend") for leg in config.legs}
+    value = {json.dumps(good, sort_keys=True): 2.0, json.dumps(lucky, sort_keys=True): 1.0}
+    played: list[dict] = []  # type: ignore[type-arg]
+    calls: list[tuple[int, int]] = []
+
+    def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
+        played.append(dict(pairs))
+        kind = 10.0 if len(played) <= 30 else 0.0  # the first attempt's 30 evaluations
+        return Scored(value[json.dumps(dict(pairs), sort_keys=True)] + kind)
+
+    def attempt(evaluate, primitives, start, legs, *, budget, seed, observer, hints, sweep):  # type: ignore[no-untyped-def]
+        calls.append((budget, seed))
+        gait = lucky if not calls[1:] else good
+        for _ in range(30):
+            evaluate(gait)
+        from hsagait.search.algorithm import RoundResult, SearchResult
+
+        return SearchResult((RoundResult(start, dict(gait), 0.0, None, 30),))
+
+    monkeypatch.setattr("hsagait.search.methods.model_search", attempt)
+    events: list = []  # type: ignore[type-arg]
+    result = restarted_search(
+        reward, config.primitive_names, neutral_pairs(config), config.legs, budget=400,
+        attempts=2, seed=3, observer=events.append,
+    )  # fmt: skip
+    race = 2 * RACE_BLOCKS * RACE_BLOCK
+    assert calls == [((400 - race) // 2, 3), (400 - race - 30, 1003)]  # own seeds, the rest
+    assert result.pairs == good and result.evaluations == 60 + race == len(played)
+    blocks = [played[60 + i] for i in range(0, race, RACE_BLOCK)]
+    assert blocks == [lucky, good] * RACE_BLOCKS  # the results in turn, first attempt first
+    assert all(played[60 + i] == played[61 + i] for i in range(0, race, RACE_BLOCK))
+    assert [e.phase for e in events[-race:]] == [RACE] * race and events[-1].best_pairs == good
+    assert {e.round for e in events[-race:]} == {2}
+
+
+@pytest.mark.parametrize("where", ["first", "second", "race"])
+def test_a_restarted_search_interrupted_then_resumed_equals_uninterrupted(
+    tmp_path: Path,
+    config,
+    where: str,  # type: ignore[no-untyped-def]
+) -> None:
+    """Two rounds of the model: two attempts and the race, logged with their rounds; cut in
+    either attempt or in the race, a resume gives the same gait and the same log."""
+    method = MethodSettings(MODEL, seed=1)
+    plan = dataclasses.replace(make_plan(tmp_path / "ref", config, method), rounds=2)
+    reference = run_search(transition_rig(), plan)
+    logged = evaluations(reference.log)
+    rounds = [e["round"] for e in logged]
+    assert rounds == sorted(rounds) and set(rounds) == {0, 1, 2}
+    assert {e["phase"] for e in logged if e["round"] == 2} == {RACE}
+    assert [e["n"] for e in logged] == list(range(len(logged))) and len(logged) <= 392
+    assert reference.result.evaluations == len(logged)
+    first = {"first": 0, "second": 1, "race": 2}[where]
+    # the robot's steps before evaluation rounds.index(first) + 8: three an evaluation, one
+    # a workspace pause, and those of the runs a pause cut (0.1 s each)
+    steps, seen = 0, 0
+    for record in map(json.loads, reference.log.read_text().splitlines()):
+        if record["type"] == "evaluation":
+            seen += 1
+            steps += 3
+        elif record["type"] == "workspace":
+            cut_run = record.get("cut")
+            steps += 1 + (round((cut_run["end"][3] - cut_run["start"][3]) / 0.1) if cut_run else 0)
+        if seen == rounds.index(first) + 8:
+            break
+    cut = dataclasses.replace(make_plan(tmp_path / "cut", config, method), rounds=2)
+    with pytest.raises(KeyboardInterrupt):
+        run_search(transition_rig(interrupt_at=steps + 1), cut)
+    log = read_log(cut.log)
+    assert rounds[len(log.evaluations)] == first  # the cut fell in that part
+    outcome = run_search(transition_rig(), SearchPlan.from_log(log), resume=log)
+    assert outcome.result.pairs == reference.result.pairs and outcome.replay_mismatches == 0
+    assert [e["reward"] for e in evaluations(cut.log)] == [e["reward"] for e in logged]
+
+
+def test_the_log_header_records_restarts_and_old_logs_run_without(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    plan = make_plan(tmp_path, config, MethodSettings(MODEL))
+    data = plan.header(rig_identity(config), config).to_json()
+    assert data["restart"] is True and LogHeader.from_json(data, "log").restart is True
+    old = LogHeader.from_json({k: v for k, v in data.items() if k != "restart"}, "log")
+    log = SimpleNamespace(header=old, path=tmp_path / "old.jsonl")
+    assert SearchPlan.from_log(log).method.restart is False  # type: ignore[arg-type]
+    with pytest.raises(SearchError) as bad:
+        LogHeader.from_json({**data, "restart": "yes"}, "logs/x.jsonl")
+    assert str(bad.value) == "logs/x.jsonl: header field 'restart' is 'yes'; allowed: true, false"

@@ -275,19 +275,19 @@ def test_a_model_search_that_settles_says_so_and_stops_there(
 ) -> None:
     """A noiseless robot: the refinement settles before the budget; the heading said "at
     most", the summary says where it stopped and what robot time that left, the log holds
-    exactly the evaluations run and is finished."""
+    exactly the evaluations run and is finished (a budget under two rounds: one attempt)."""
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(
         common, "make_rig", lambda config: transition_rig(config=config, noise=0.0, wear=0.0)
     )
-    result = run("search", "--reward", "forward", *FAST, "--budget", "400", "--no-hint")
+    result = run("search", "--reward", "forward", *FAST, "--budget", "391", "--no-hint")
     assert result.exit_code == 0, result.output
-    assert "at most 400 evaluations" in result.stdout
-    pattern = r"settled after (\d+) of 400 evaluations: .* \((\d+) evaluations, (\d+) s"
+    assert "at most 391 evaluations" in result.stdout
+    pattern = r"settled after (\d+) of 391 evaluations: .* \((\d+) evaluations, (\d+) s"
     found = re.search(pattern, result.stdout)
     assert found, result.stdout
     done, left, seconds = (int(g) for g in found.groups())
-    assert done < 400 and left == 400 - done and seconds == round(left * 0.3)
+    assert done < 391 and left == 391 - done and seconds == round(left * 0.3)
     (log,) = (tmp_path / "logs").glob("*.jsonl")
     logged = read_log(log)
     assert len(logged.evaluations) == done and logged.finished

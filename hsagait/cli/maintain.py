@@ -127,7 +127,7 @@ def maintain_cmd(
         def observer(job: Job) -> SearchObserver | None:
             if job.plan is None:
                 return None
-            shown = SearchProgress(job.name, job.plan.total, job.plan.rounds)
+            shown = SearchProgress(job.name, job.plan.total, job.plan.parts)
             progress["now"] = stack.enter_context(shown)
             return shown.observe
 

@@ -74,7 +74,7 @@ def _execute(
     try:
         with (
             common.open_rig(ctx, config) as rig,
-            SearchProgress(plan.reward.name, plan.total, plan.rounds) as progress,
+            SearchProgress(plan.reward.name, plan.total, plan.parts) as progress,
         ):
             outcome = run_search(
                 common.viewed(rig, view),

@@ -60,9 +60,10 @@ def heading(plan: SearchPlan) -> None:
     for folder in plan.created:
         common.note_created(folder)
     most = "at most " if plan.method.sweep == SETTLED and plan.method.name == MODEL else ""
+    parts = f" ({plan.attempts} attempts, then a race of their results)" * (plan.attempts > 1)
     common.console.print(
         f"{plan.command} {plan.reward.describe()}: {most}{plan.total} "
-        f"evaluations, {plan.cycles} cycle(s) each at {plan.step_delay:g} s/step; "
+        f"evaluations{parts}, {plan.cycles} cycle(s) each at {plan.step_delay:g} s/step; "
         f"log {plan.log}",
         markup=False,
         soft_wrap=True,
@@ -110,9 +111,9 @@ def stopped(word: str, log: Path | None, invocation: Invocation) -> None:
 class SearchProgress:
     """Rich progress display fed by the search observer; also the user prompt on hardware.
 
-    Columns: preset, [bar,] evaluation i/N, round (searches of 2+ rounds), leg, candidate,
-    best reward, elapsed, ETA. Without the bar the line fits 80 columns with the longest
-    primitive names.
+    Columns: preset, [bar,] evaluation i/N, round (searches of 2+ rounds) or the model's
+    attempt (#2), leg and candidate or phase, best reward, elapsed, ETA. Without the bar the
+    line fits 80 columns with the longest primitive names.
     """
 
     def __init__(
@@ -146,8 +147,9 @@ class SearchProgress:
             a, b = event.candidate
             where = f"r{event.round + 1} {event.leg}" if self.rounds > 1 else f"leg {event.leg}"
             detail = f"{where} {a}>{b} best {event.best_reward:+.4f}"
-        else:  # another method: its phase, the reward just measured and the best mean
-            detail = f"{event.phase} {event.result.reward:+.4f} best {event.best_reward:+.4f}"
+        else:  # another method: [its attempt,] its phase, the reward just measured, the best
+            part = f"#{event.round + 1} " if self.rounds > 1 and event.round < self.rounds else ""
+            detail = f"{part}{event.phase} {event.result.reward:+.4f} best {event.best_reward:+.4f}"
             if event.best_spread is not None:
                 detail += f" ±{event.best_spread:.4f} ({event.best_count}x)"
         self.progress.update(self.task, completed=event.number + 1, detail=detail)

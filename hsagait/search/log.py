@@ -108,6 +108,8 @@ class LogHeader:
     hint_sources: tuple[str, ...] = ()
     # The model's refinement sweep rule (methods.SWEEPS; a log without it predates the field)
     sweep: str = DEFAULT_SWEEP
+    # The model's restarts at >= 2 rounds (methods.restarted_search; a log without it: none)
+    restart: bool = True
 
     def path(self, logged: str) -> Path:
         """A path from the header: relative ones are taken from the folder the search started in.
@@ -149,6 +151,7 @@ class LogHeader:
             "hints": [pairs_to_json(h) for h in self.hints],
             "hint_sources": list(self.hint_sources),
             "sweep": self.sweep,
+            "restart": self.restart,
         }
 
     @classmethod
@@ -181,6 +184,7 @@ class LogHeader:
                 ),
                 hint_sources=_hint_sources(data, where),
                 sweep=_sweep(data.get("sweep", SINGLE), where),
+                restart=_restart(data.get("restart", False), where),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise SearchError(f"{where}: header is incomplete or invalid ({exc!r})") from None
@@ -197,6 +201,12 @@ def _hint_sources(data: Mapping[str, Any], where: str) -> tuple[str, ...]:
             f"{where}: header field 'hint_sources' is {value!r}; expected a list of text"
         )
     return tuple(value)
+
+
+def _restart(value: object, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise SearchError(f"{where}: header field 'restart' is {value!r}; allowed: true, false")
+    return value
 
 
 def _sweep(value: object, where: str) -> str:

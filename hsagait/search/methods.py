@@ -24,6 +24,11 @@
   same reward, and the robot's mirror images of the others there,
   :mod:`hsagait.search.hints`) are measured right after the start gait, as the model's
   first trials: one evaluation each, inside the budget.
+  It *restarts* (``restart``, the default): a budget of two or more of Algorithm 1's rounds
+  runs that many independent model searches (attempts, each with its own model, seed and
+  share of the budget; :func:`restarted_search`) and a final race between their results,
+  each played in turn in blocks of two evaluations (the first lets the feet settle into
+  the gait, the second scored), the best mean of the scored ones kept.
 
 Every method is a pure function of an ``evaluate(pairs)`` callable, as Algorithm 1 is: the
 log, the progress line, resume and the workspace pauses come from :mod:`hsagait.search.run`.
@@ -36,6 +41,7 @@ signature, a branch in :func:`run_method`, and its settings in :class:`MethodSet
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import statistics
@@ -51,6 +57,7 @@ from hsagait.search.algorithm import (
     RoundEvent,
     RoundObserver,
     RoundResult,
+    Scored,
     SearchEvent,
     SearchResult,
     evaluations_per_round,
@@ -71,6 +78,13 @@ SETTLED, ANCHORED, CONFIRMED, SINGLE = "settled", "anchored", "confirmed", "sing
 SWEEPS = (SETTLED, ANCHORED, CONFIRMED, SINGLE)
 DEFAULT_SWEEP = SETTLED
 TWICE = 2  # measurements a gait needs before the anchored refinement starts from it
+# Restarts (see restarted_search): a budget of k >= 2 rounds of Algorithm 1 runs k attempts;
+# each attempt's model is seeded ATTEMPT_SEED_STEP apart; the final race plays each distinct
+# result in RACE_BLOCKS blocks of RACE_BLOCK evaluations (only the last of a block scored).
+ATTEMPT_SEED_STEP = 1000
+RACE_BLOCKS = 4
+RACE_BLOCK = 2
+RACE = "race"
 REFINE_ORDERS = (  # the leg order of each refinement sweep, in turn
     lambda legs: legs,
     lambda legs: legs[::-1],
@@ -88,6 +102,7 @@ class MethodSettings:
     budget: int | None = None  # evaluations in all; None: rounds x Algorithm 1's per round
     hints: tuple[Pairs, ...] = ()  # gaits the model measures first, after the start gait
     sweep: str = DEFAULT_SWEEP  # the refinement's sweep rule (SWEEPS; older logs: their own)
+    restart: bool = True  # independent attempts and a race at >= 2 rounds (older logs: off)
 
     def check(self) -> None:
         if self.name not in METHODS:
@@ -122,6 +137,13 @@ class MethodSettings:
             return self.budget
         return rounds * evaluations_per_round(primitives, legs)
 
+    def attempts(self, primitives: Sequence[str], legs: Sequence[str], budget: int) -> int:
+        """The model's independent attempts in ``budget`` evaluations: one per whole round of
+        Algorithm 1 with ``restart`` (one below two rounds), else one."""
+        if self.name == PAPER or not self.restart:
+            return 1
+        return max(1, budget // evaluations_per_round(primitives, legs))
+
 
 def run_method(
     settings: MethodSettings,
@@ -140,12 +162,14 @@ def run_method(
         return search(
             evaluate, primitives, start, legs, rounds=rounds, observer=observer, on_round=on_round
         )
-    result = model_search(
+    budget = settings.evaluations(primitives, legs, rounds)
+    result = restarted_search(
         evaluate,
         primitives,
         start,
         legs,
-        budget=settings.evaluations(primitives, legs, rounds),
+        budget=budget,
+        attempts=settings.attempts(primitives, legs, budget),
         seed=settings.seed,
         observer=observer,
         hints=settings.hints,
@@ -375,6 +399,128 @@ def model_search(
                 reward=statistics.fmean(seen.get(_key(chosen), [best.reward])),
                 start_reward=start_reward,
                 evaluations=count[0],
+            ),
+        )
+    )
+
+
+def restarted_search(
+    evaluate: Evaluate,
+    primitives: Sequence[str],
+    start: Mapping[str, Pair],
+    legs: Sequence[str],
+    *,
+    budget: int,
+    attempts: int,
+    seed: int = 0,
+    observer: Observer | None = None,
+    hints: Sequence[Mapping[str, Pair]] = (),
+    sweep: str = DEFAULT_SWEEP,
+) -> SearchResult:
+    """``attempts`` independent :func:`model_search` runs in ``budget`` evaluations, then a
+    race between their results (one attempt: :func:`model_search` itself).
+
+    A search's misses are mostly a good gait measured once at a bad moment (the gait before
+    still in the feet, the table's friction drifting over seconds) and left for a worse one;
+    a second search with its own model and seed misses elsewhere, so the better of two
+    results is what twice the robot time buys (docs/search.md, *Restarts*). Their means are
+    measured minutes apart and cannot be compared as they are, so the results race: each in
+    turn, ``RACE_BLOCKS`` blocks of ``RACE_BLOCK`` evaluations, the last of each block
+    scored; the best mean of the scored ones wins (ties: the earlier attempt). The race's
+    evaluations are kept back from the attempts; an attempt that settles early leaves its
+    robot time to the next; results that are the same gait need no race. Attempt ``k``
+    (0-based) reports round ``k``, the race round ``attempts``."""
+    if attempts <= 1:
+        return model_search(
+            evaluate, primitives, start, legs, budget=budget, seed=seed, observer=observer,
+            hints=hints, sweep=sweep,
+        )  # fmt: skip
+    rewards: dict[str, list[float]] = {}  # every measurement of each gait, over attempts
+    spent = [0]
+    leader: list[tuple[float, Pairs, float | None, int]] = []  # the best result so far
+
+    def counted(pairs: Mapping[str, Pair]) -> Scored:
+        result = evaluate(pairs)
+        rewards.setdefault(_key(pairs), []).append(float(result.reward))
+        spent[0] += 1
+        return result
+
+    def relay(round_: int, offset: int) -> Observer:
+        def observe(event: SearchEvent) -> None:
+            if observer is None:
+                return
+            best = (event.best_reward, event.best_pairs, event.best_spread, event.best_count)
+            if leader and leader[0][0] > event.best_reward:
+                best = leader[0]
+            observer(
+                dataclasses.replace(
+                    event, round=round_, index=event.number, number=offset + event.number,
+                    total=budget, best_reward=best[0], best_pairs=dict(best[1]),
+                    best_spread=best[2], best_count=best[3],
+                )
+            )  # fmt: skip
+
+        return observe
+
+    reserve = RACE_BLOCKS * RACE_BLOCK * attempts
+    results: list[RoundResult] = []
+    for k in range(attempts):
+        share = max(1, (budget - reserve - spent[0]) // (attempts - k))
+        found = model_search(
+            counted, primitives, start, legs, budget=share, seed=seed + ATTEMPT_SEED_STEP * k,
+            observer=relay(k, spent[0]), hints=hints, sweep=sweep,
+        ).rounds[0]  # fmt: skip
+        results.append(found)
+        spread = rewards.get(_key(found.pairs), [found.reward])
+        mean = statistics.fmean(spread)
+        if not leader or mean > leader[0][0]:
+            leader[:] = [
+                (mean, found.pairs, statistics.stdev(spread) if len(spread) > 1 else None,
+                 len(spread))
+            ]  # fmt: skip
+    distinct: list[Pairs] = []
+    for found in results:
+        if all(_key(found.pairs) != _key(d) for d in distinct):
+            distinct.append(found.pairs)
+    race: dict[str, list[float]] = {_key(d): [] for d in distinct}
+
+    def race_leader(fallback: Pairs) -> Pairs:
+        """The result with the best mean of its scored race evaluations so far."""
+        ahead = [d for d in distinct if race[_key(d)]]
+        return max(ahead, key=lambda d: statistics.fmean(race[_key(d)])) if ahead else fallback
+
+    index = 0
+    for _ in range(RACE_BLOCKS if len(distinct) > 1 else 0):
+        for gait in distinct:
+            for i in range(RACE_BLOCK):
+                if spent[0] >= budget:
+                    break
+                result = counted(gait)
+                if i == RACE_BLOCK - 1:  # the feet have settled into the gait: scored
+                    race[_key(gait)].append(float(result.reward))
+                if observer is not None:
+                    top = race_leader(gait)
+                    scores = race[_key(top)] or [float(result.reward)]
+                    observer(
+                        SearchEvent(
+                            round=attempts, index=index, number=spent[0] - 1, total=budget,
+                            leg="", candidate=("", ""), pairs=dict(gait), result=result,
+                            best_reward=statistics.fmean(scores), best_pairs=dict(top),
+                            improved=False, phase=RACE,
+                            best_spread=statistics.stdev(scores) if len(scores) > 1 else None,
+                            best_count=len(scores),
+                        )
+                    )  # fmt: skip
+                index += 1
+    chosen = race_leader(distinct[0])  # one distinct result: no race
+    return SearchResult(
+        (
+            RoundResult(
+                start=results[0].start,
+                pairs=dict(chosen),
+                reward=statistics.fmean(rewards.get(_key(chosen), [results[0].reward])),
+                start_reward=results[0].start_reward,
+                evaluations=spent[0],
             ),
         )
     )

@@ -169,6 +169,7 @@ class SearchPlan:
             budget=self.method.budget,
             hints=self.method.hints,
             sweep=self.method.sweep,
+            restart=self.method.restart,
             hint_sources=self.hint_sources,
         )
 
@@ -192,7 +193,7 @@ class SearchPlan:
             source_gait=None if h.source_gait is None else str(h.path(h.source_gait)),
             measure_cycles=h.measure_cycles,
             measure_repeats=h.measure_repeats,
-            method=MethodSettings(h.method, h.method_seed, h.budget, h.hints, h.sweep),
+            method=MethodSettings(h.method, h.method_seed, h.budget, h.hints, h.sweep, h.restart),
             replace=replace,
             hint_sources=h.hint_sources,
         )
@@ -201,6 +202,16 @@ class SearchPlan:
     def total(self) -> int:
         """Evaluations in the whole search."""
         return self.method.evaluations(self.primitives, self.legs, self.rounds)
+
+    @property
+    def attempts(self) -> int:
+        """The model's independent attempts (methods.restarted_search; 1: no restarts)."""
+        return self.method.attempts(self.primitives, self.legs, self.total)
+
+    @property
+    def parts(self) -> int:
+        """What the progress line counts: Algorithm 1's rounds, or the model's attempts."""
+        return self.rounds if self.method.name == PAPER else self.attempts
 
     @property
     def seconds_per_evaluation(self) -> float:

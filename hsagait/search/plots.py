@@ -1,9 +1,11 @@
 """The plot of a search log (``hsagait plot LOG.jsonl``): every evaluation's reward,
 coloured by the leg Algorithm 1 was varying or by the method's phase, the best so far, the
-gaits evaluated more than once with their mean and spread, and the chosen pair per leg."""
+gaits evaluated more than once with their mean and spread, where the model's attempts and
+race begin, and the chosen pair per leg."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import statistics
 from pathlib import Path
@@ -50,6 +52,13 @@ def plot_search(log: SearchLog, path: Path) -> Path | None:
         model = any(ev.phase != "tree" for ev in evaluations)
         label = "best gait's mean so far" if model else "best so far"
         ax.step([ev.n for ev in evaluations], best, "k-", where="post", lw=1.2, label=label)
+        if model:  # the model's restarts: where each attempt, and the race, begins
+            for before, ev in itertools.pairwise(evaluations):
+                if ev.round != before.round:
+                    ax.axvline(ev.n - 0.5, color="0.6", ls=":", lw=1)
+                    where = "race" if ev.phase == "race" else f"attempt {ev.round + 1}"
+                    ax.text(ev.n, 1.0, f" {where}", transform=ax.get_xaxis_transform(),
+                            fontsize=7, va="top", color="0.4")  # fmt: skip
         repeats: dict[str, list[tuple[int, float]]] = {}
         for ev in evaluations:
             repeats.setdefault(json.dumps(ev.pairs, sort_keys=True), []).append((ev.n, ev.reward))
