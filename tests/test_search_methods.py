@@ -573,32 +573,39 @@ def test_attempts_are_whole_rounds_of_the_model_with_restarts(config) -> None:  
     assert MethodSettings(PAPER).attempts(names, legs, 588) == 1
 
 
+@pytest.mark.parametrize("kind_to", ["first", "second"])
 def test_restarts_race_their_results_instead_of_trusting_their_means(
     config,
-    monkeypatch,  # type: ignore[no-untyped-def]
+    monkeypatch,
+    kind_to: str,  # type: ignore[no-untyped-def]
 ) -> None:
-    """Two attempts (stand-ins for model_search: each measures its own gait and stops early).
-    The first attempt's measurements are inflated (the table was kind then), so by their
-    means it would win; the race, each result in turn in blocks of two, the second scored,
-    finds the better gait. The second attempt gets the robot time the first left."""
+    """Two attempts (stand-ins for model_search: each measures its own gait 30 times, reports
+    each evaluation and stops early). One attempt's measurements are inflated (the table was
+    kind then), so by their means its gait would win; the race, each result in turn in
+    blocks of two, the second scored, finds the better gait, whichever attempt found it. The
+    second attempt gets the robot time the first left; the events count on over both."""
     good = {leg: ("extend", "contract") for leg in config.legs}
-    lucky = {leg: ("contract", "extend") for leg in config.legs}
-    value = {json.dumps(good, sort_keys=True): 2.0, json.dumps(lucky, sort_keys=True): 1.0}
+    worse = {leg: ("contract", "extend") for leg in config.legs}
+    found = (worse, good) if kind_to == "first" else (good, worse)
+    value = {json.dumps(good, sort_keys=True): 2.0, json.dumps(worse, sort_keys=True): 1.0}
     played: list[dict] = []  # type: ignore[type-arg]
     calls: list[tuple[int, int]] = []
 
     def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
         played.append(dict(pairs))
-        kind = 10.0 if len(played) <= 30 else 0.0  # the first attempt's 30 evaluations
-        return Scored(value[json.dumps(dict(pairs), sort_keys=True)] + kind)
+        inflated = len(played) <= 30 if kind_to == "first" else 30 < len(played) <= 60
+        return Scored(value[json.dumps(dict(pairs), sort_keys=True)] + 10.0 * inflated)
 
     def attempt(evaluate, primitives, start, legs, *, budget, seed, observer, hints, sweep):  # type: ignore[no-untyped-def]
-        calls.append((budget, seed))
-        gait = lucky if not calls[1:] else good
-        for _ in range(30):
-            evaluate(gait)
-        from hsagait.search.algorithm import RoundResult, SearchResult
+        from hsagait.search.algorithm import RoundResult, SearchEvent, SearchResult
 
+        gait = found[len(calls)]
+        calls.append((budget, seed))
+        for k in range(30):
+            r = evaluate(gait)
+            observer(SearchEvent(round=0, index=k, number=k, total=budget, leg="",
+                                 candidate=("", ""), pairs=gait, result=r, best_reward=r.reward,
+                                 best_pairs=gait, improved=False, phase="refine"))  # fmt: skip
         return SearchResult((RoundResult(start, dict(gait), 0.0, None, 30),))
 
     monkeypatch.setattr("hsagait.search.methods.model_search", attempt)
@@ -610,11 +617,18 @@ def test_restarts_race_their_results_instead_of_trusting_their_means(
     race = 2 * RACE_BLOCKS * RACE_BLOCK
     assert calls == [((400 - race) // 2, 3), (400 - race - 30, 1003)]  # own seeds, the rest
     assert result.pairs == good and result.evaluations == 60 + race == len(played)
+    assert result.reward == 2.0  # the race's scored mean, not the inflated one
     blocks = [played[60 + i] for i in range(0, race, RACE_BLOCK)]
-    assert blocks == [lucky, good] * RACE_BLOCKS  # the results in turn, first attempt first
+    assert blocks == list(found) * RACE_BLOCKS  # the results in turn, first attempt first
     assert all(played[60 + i] == played[61 + i] for i in range(0, race, RACE_BLOCK))
+    assert [e.number for e in events] == list(range(len(played)))
+    assert all(e.total == 400 for e in events)
+    assert [e.round for e in events] == [0] * 30 + [1] * 30 + [2] * race
+    assert [e.index for e in events] == [*range(30), *range(30), *range(race)]
     assert [e.phase for e in events[-race:]] == [RACE] * race and events[-1].best_pairs == good
-    assert {e.round for e in events[-race:]} == {2}
+    # the first attempt's result is the best shown through the second while it leads
+    if kind_to == "first":
+        assert all(e.best_pairs == worse for e in events[30:60])
 
 
 @pytest.mark.parametrize("where", ["first", "second", "race"])
@@ -654,7 +668,10 @@ def test_a_restarted_search_interrupted_then_resumed_equals_uninterrupted(
     assert rounds[len(log.evaluations)] == first  # the cut fell in that part
     outcome = run_search(transition_rig(), SearchPlan.from_log(log), resume=log)
     assert outcome.result.pairs == reference.result.pairs and outcome.replay_mismatches == 0
-    assert [e["reward"] for e in evaluations(cut.log)] == [e["reward"] for e in logged]
+    fields = ("n", "round", "index", "phase", "gait", "reward", "best_reward", "best_gait")
+    assert [[e[f] for f in fields] for e in evaluations(cut.log)] == [
+        [e[f] for f in fields] for e in logged
+    ]
 
 
 def test_the_log_header_records_restarts_and_old_logs_run_without(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]

@@ -9,6 +9,7 @@ import json
 import os
 import re
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from rich.console import Console
@@ -313,6 +314,36 @@ def test_progress_line_keeps_every_number_at_80_columns(rounds: int) -> None:
     assert re.search(r"\d:\d\d:\d\d ETA [-\d]:[-\d]{2}:[-\d]{2}", line), line
     assert "━" not in line  # no room for the bar
     assert "━" in _progress_line(120)
+
+
+def test_the_models_restarts_announce_each_attempt_and_keep_the_line_at_80_columns() -> None:
+    """The model at three rounds: the progress line stays one line at 80 columns (the longest
+    preset, a four-digit count, a spread) and a line above it says where each attempt and the
+    race begin, once each."""
+    out = io.StringIO()
+    console = Console(width=80, file=out, color_system=None)
+    progress = SearchProgress("turn-right", 588, 3, console=console)
+    pairs = {leg: ("tilt_front", "tilt_right") for leg in "ABCD"}
+    for number, (part, phase) in enumerate([(0, "explore"), (0, "refine"), (1, "explore"),
+                                            (2, "refine"), (3, "race"), (3, "race")]):  # fmt: skip
+        progress.observe(
+            SearchEvent(
+                round=part, index=number, number=580 + number, total=588, leg="",
+                candidate=("", ""), pairs=pairs, result=SimpleNamespace(reward=-0.0123),
+                best_reward=-0.0124, best_pairs=pairs, improved=False, phase=phase,
+                best_spread=0.0021, best_count=1234,
+            )
+        )  # fmt: skip
+    announced = [line for line in out.getvalue().splitlines() if line.startswith("turn-right:")]
+    assert announced == [
+        "turn-right: attempt 1 of 3", "turn-right: attempt 2 of 3", "turn-right: attempt 3 of 3",
+        "turn-right: race of the attempts' results",
+    ]  # fmt: skip
+    with console.capture() as capture:
+        console.print(progress.progress.make_tasks_table(progress.progress.tasks))
+    line = capture.get()
+    assert len(line.splitlines()) == 1 and "…" not in line, line
+    assert "586/588 race -0.0123 best -0.0124 ±0.0021 (1234x)" in line
 
 
 def test_header_prints_compact_coefficients_and_whole_paths(

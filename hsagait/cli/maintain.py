@@ -18,7 +18,7 @@ from hsagait.cli.search_options import (
     METHOD_SEED_OPTION,
     SETTLE_OPTION,
 )
-from hsagait.cli.search_view import SearchProgress
+from hsagait.cli.search_view import SearchProgress, progress_parts
 from hsagait.errors import RigError
 from hsagait.maintain import (
     MEASURE_CYCLES,
@@ -47,7 +47,7 @@ def maintain_cmd(
     ctx: typer.Context,
     folder: Path = typer.Argument(Path("gaits"), help="Folder of gait files."),
     rounds: int | None = typer.Option(
-        None, "--rounds", help="Refinement rounds per drifted gait (default: 1)."
+        None, "--rounds", help="Robot time per drifted gait, in rounds of Algorithm 1 (default: 1)."
     ),
     budget: str | None = BUDGET_OPTION,
     cycles: int | None = CYCLES_OPTION,
@@ -127,7 +127,7 @@ def maintain_cmd(
         def observer(job: Job) -> SearchObserver | None:
             if job.plan is None:
                 return None
-            shown = SearchProgress(job.name, job.plan.total, job.plan.parts)
+            shown = SearchProgress(job.name, job.plan.total, progress_parts(job.plan))
             progress["now"] = stack.enter_context(shown)
             return shown.observe
 

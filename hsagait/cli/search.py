@@ -34,6 +34,7 @@ from hsagait.cli.search_view import (
     SearchProgress,
     heading,
     library_summary,
+    progress_parts,
     stopped,
     summary,
 )
@@ -74,7 +75,7 @@ def _execute(
     try:
         with (
             common.open_rig(ctx, config) as rig,
-            SearchProgress(plan.reward.name, plan.total, plan.parts) as progress,
+            SearchProgress(plan.reward.name, plan.total, progress_parts(plan)) as progress,
         ):
             outcome = run_search(
                 common.viewed(rig, view),
@@ -265,7 +266,8 @@ def refine_cmd(
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
 ) -> None:
-    """Refine a searched gait: Algorithm 1 started from it, --rounds times."""
+    """Refine a searched gait: search again from it (the model by default; --method paper:
+    Algorithm 1, --rounds rounds chained)."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     invocation = Invocation(common.state(ctx).config_path, robot, seed, realtime)
     settings = _settings(

@@ -18,7 +18,10 @@ COEF_OPTION = typer.Option(
     help="Custom coefficients 'a=1,e=-0.1' (overriding --reward's) or a YAML file of a..f.",
 )
 ROUNDS_OPTION = typer.Option(
-    None, "--rounds", help="Rounds of Algorithm 1 (2+ chains refinement) (default: 1)."
+    None,
+    "--rounds",
+    help="Robot time in rounds of Algorithm 1 (196 evaluations each): --method paper chains "
+    "refinement rounds; the model runs one search per round and races the results (default: 1).",
 )
 CYCLES_OPTION = typer.Option(
     None,

@@ -25,7 +25,7 @@ from hsagait.cli import common
 from hsagait.cli.play import velocity_table
 from hsagait.config import RobotConfig
 from hsagait.search import SearchEvent, SearchOutcome, SearchPlan
-from hsagait.search.methods import MODEL, SETTLED
+from hsagait.search.methods import MODEL, PAPER, RACE, SETTLED
 from hsagait.view import View
 from hsagait.workspace import WorkspacePause
 
@@ -60,10 +60,10 @@ def heading(plan: SearchPlan) -> None:
     for folder in plan.created:
         common.note_created(folder)
     most = "at most " if plan.method.sweep == SETTLED and plan.method.name == MODEL else ""
-    parts = f" ({plan.attempts} attempts, then a race of their results)" * (plan.attempts > 1)
+    restarts = f" ({plan.attempts} attempts, then a race of their results)" * (plan.attempts > 1)
     common.console.print(
         f"{plan.command} {plan.reward.describe()}: {most}{plan.total} "
-        f"evaluations{parts}, {plan.cycles} cycle(s) each at {plan.step_delay:g} s/step; "
+        f"evaluations{restarts}, {plan.cycles} cycle(s) each at {plan.step_delay:g} s/step; "
         f"log {plan.log}",
         markup=False,
         soft_wrap=True,
@@ -108,12 +108,18 @@ def stopped(word: str, log: Path | None, invocation: Invocation) -> None:
     )
 
 
+def progress_parts(plan: SearchPlan) -> int:
+    """What the progress line counts: Algorithm 1's rounds, or the model's attempts."""
+    return plan.rounds if plan.method.name == PAPER else plan.attempts
+
+
 class SearchProgress:
     """Rich progress display fed by the search observer; also the user prompt on hardware.
 
-    Columns: preset, [bar,] evaluation i/N, round (searches of 2+ rounds) or the model's
-    attempt (#2), leg and candidate or phase, best reward, elapsed, ETA. Without the bar the
-    line fits 80 columns with the longest primitive names.
+    Columns: preset, [bar,] evaluation i/N, round (searches of 2+ rounds), leg, candidate
+    (the model: its phase and the reward measured), best reward, elapsed, ETA. Without the
+    bar the line fits 80 columns with the longest primitive names. The model's restarts
+    (``rounds``: its attempts) print a line above it as each attempt and the race begin.
     """
 
     def __init__(
@@ -122,6 +128,7 @@ class SearchProgress:
         console = console or common.console
         bar = [BarColumn(bar_width=20)] if console.width >= BAR_MIN_WIDTH else []
         self.rounds = rounds
+        self.part = -1  # the model's attempt (or race) last announced
         self.preset = title
         self.progress = Progress(
             TextColumn("[bold]{task.description}"),
@@ -147,9 +154,14 @@ class SearchProgress:
             a, b = event.candidate
             where = f"r{event.round + 1} {event.leg}" if self.rounds > 1 else f"leg {event.leg}"
             detail = f"{where} {a}>{b} best {event.best_reward:+.4f}"
-        else:  # another method: [its attempt,] its phase, the reward just measured, the best
-            part = f"#{event.round + 1} " if self.rounds > 1 and event.round < self.rounds else ""
-            detail = f"{part}{event.phase} {event.result.reward:+.4f} best {event.best_reward:+.4f}"
+        else:  # another method: its phase, the reward just measured and the best mean
+            if self.rounds > 1 and event.round != self.part:  # the model's restarts
+                self.part = event.round
+                what = "race of the attempts' results" if event.phase == RACE else "attempt"
+                if event.phase != RACE:
+                    what += f" {event.round + 1} of {self.rounds}"
+                self.progress.console.print(f"{self.preset}: {what}", markup=False)
+            detail = f"{event.phase} {event.result.reward:+.4f} best {event.best_reward:+.4f}"
             if event.best_spread is not None:
                 detail += f" ±{event.best_spread:.4f} ({event.best_count}x)"
         self.progress.update(self.task, completed=event.number + 1, detail=detail)
@@ -214,9 +226,15 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
     done = outcome.live_evaluations + outcome.from_log
     if plan.method.name == MODEL and done < plan.total:
         left = plan.total - done
+        why = (
+            "a pass over every leg step measured no new gait and changed nothing"
+            if plan.attempts == 1
+            else "the last attempt settled (a pass over every leg step measured no new gait), "
+            "or attempts that found the same gait needed no race between them"
+        )
         console.print(
-            f"settled after {done} of {plan.total} evaluations: a pass over every leg step "
-            "measured no new gait and changed nothing, so the rest of the budget "
+            f"{'settled' if plan.attempts == 1 else 'stopped'} after {done} of {plan.total} "
+            f"evaluations: {why}, so the rest of the budget "
             f"({left} evaluations, {left * plan.seconds_per_evaluation:.0f} s of robot time) "
             "was not needed",
             soft_wrap=True,

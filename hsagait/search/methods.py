@@ -81,10 +81,15 @@ TWICE = 2  # measurements a gait needs before the anchored refinement starts fro
 # Restarts (see restarted_search): a budget of k >= 2 rounds of Algorithm 1 runs k attempts;
 # each attempt's model is seeded ATTEMPT_SEED_STEP apart; the final race plays each distinct
 # result in RACE_BLOCKS blocks of RACE_BLOCK evaluations (only the last of a block scored).
+# (attempt k's seed is seed + 1000 k: method seed 1000 repeats seed 0's second attempt,
+# which is harmless: each search is still seeded and replays exactly)
 ATTEMPT_SEED_STEP = 1000
 RACE_BLOCKS = 4
 RACE_BLOCK = 2
 RACE = "race"
+# A round shorter than this (a config of few legs or primitives) holds no restarts: the race
+# would eat the attempts.
+MIN_ATTEMPT = 4 * RACE_BLOCKS * RACE_BLOCK
 REFINE_ORDERS = (  # the leg order of each refinement sweep, in turn
     lambda legs: legs,
     lambda legs: legs[::-1],
@@ -140,9 +145,10 @@ class MethodSettings:
     def attempts(self, primitives: Sequence[str], legs: Sequence[str], budget: int) -> int:
         """The model's independent attempts in ``budget`` evaluations: one per whole round of
         Algorithm 1 with ``restart`` (one below two rounds), else one."""
-        if self.name == PAPER or not self.restart:
+        per_round = evaluations_per_round(primitives, legs)
+        if self.name == PAPER or not self.restart or per_round < MIN_ATTEMPT:
             return 1
-        return max(1, budget // evaluations_per_round(primitives, legs))
+        return max(1, budget // per_round)
 
 
 def run_method(
@@ -426,10 +432,12 @@ def restarted_search(
     results is what twice the robot time buys (docs/search.md, *Restarts*). Their means are
     measured minutes apart and cannot be compared as they are, so the results race: each in
     turn, ``RACE_BLOCKS`` blocks of ``RACE_BLOCK`` evaluations, the last of each block
-    scored; the best mean of the scored ones wins (ties: the earlier attempt). The race's
-    evaluations are kept back from the attempts; an attempt that settles early leaves its
-    robot time to the next; results that are the same gait need no race. Attempt ``k``
-    (0-based) reports round ``k``, the race round ``attempts``."""
+    scored; the best mean of the scored ones wins (ties: the earlier attempt) and is the
+    result's reward. The race's evaluations are kept back from the attempts; an attempt
+    that settles early leaves its robot time to the attempts after it; results that are the
+    same gait need no race. Attempt ``k`` (0-based) reports round ``k``, the race round
+    ``attempts``. At most one attempt per ``MIN_ATTEMPT`` evaluations of ``budget``."""
+    attempts = min(attempts, budget // MIN_ATTEMPT)
     if attempts <= 1:
         return model_search(
             evaluate, primitives, start, legs, budget=budget, seed=seed, observer=observer,
@@ -499,16 +507,22 @@ def restarted_search(
                 if i == RACE_BLOCK - 1:  # the feet have settled into the gait: scored
                     race[_key(gait)].append(float(result.reward))
                 if observer is not None:
-                    top = race_leader(gait)
-                    scores = race[_key(top)] or [float(result.reward)]
+                    # the best so far: the race's leader by its scored evaluations, and
+                    # until one is scored the best attempt's result by its own mean
+                    best = leader[0]
+                    if any(race.values()):
+                        top = race_leader(gait)
+                        scores = race[_key(top)]
+                        best = (
+                            statistics.fmean(scores), top,
+                            statistics.stdev(scores) if len(scores) > 1 else None, len(scores),
+                        )  # fmt: skip
                     observer(
                         SearchEvent(
                             round=attempts, index=index, number=spent[0] - 1, total=budget,
                             leg="", candidate=("", ""), pairs=dict(gait), result=result,
-                            best_reward=statistics.fmean(scores), best_pairs=dict(top),
-                            improved=False, phase=RACE,
-                            best_spread=statistics.stdev(scores) if len(scores) > 1 else None,
-                            best_count=len(scores),
+                            best_reward=best[0], best_pairs=dict(best[1]), improved=False,
+                            phase=RACE, best_spread=best[2], best_count=best[3],
                         )
                     )  # fmt: skip
                 index += 1
@@ -518,7 +532,11 @@ def restarted_search(
             RoundResult(
                 start=results[0].start,
                 pairs=dict(chosen),
-                reward=statistics.fmean(rewards.get(_key(chosen), [results[0].reward])),
+                # the race's scored mean when it raced (the measurements that chose it),
+                # else the mean of all its measurements
+                reward=statistics.fmean(
+                    race[_key(chosen)] or rewards.get(_key(chosen), [results[0].reward])
+                ),
                 start_reward=results[0].start_reward,
                 evaluations=spent[0],
             ),

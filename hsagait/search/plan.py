@@ -209,11 +209,6 @@ class SearchPlan:
         return self.method.attempts(self.primitives, self.legs, self.total)
 
     @property
-    def parts(self) -> int:
-        """What the progress line counts: Algorithm 1's rounds, or the model's attempts."""
-        return self.rounds if self.method.name == PAPER else self.attempts
-
-    @property
     def seconds_per_evaluation(self) -> float:
         """Robot time (motion) of one evaluation: cycles x steps x step delay."""
         return self.cycles * 3 * self.step_delay

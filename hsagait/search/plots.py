@@ -13,6 +13,7 @@ from pathlib import Path
 from hsagait.errors import SearchError
 from hsagait.figures import PNG, pyplot, save_png
 from hsagait.search.log import DoneRecord, SearchLog
+from hsagait.search.methods import RACE
 
 COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
@@ -52,13 +53,14 @@ def plot_search(log: SearchLog, path: Path) -> Path | None:
         model = any(ev.phase != "tree" for ev in evaluations)
         label = "best gait's mean so far" if model else "best so far"
         ax.step([ev.n for ev in evaluations], best, "k-", where="post", lw=1.2, label=label)
-        if model:  # the model's restarts: where each attempt, and the race, begins
-            for before, ev in itertools.pairwise(evaluations):
-                if ev.round != before.round:
+        starts = [b for a, b in itertools.pairwise(evaluations) if a.round != b.round]
+        if model and starts:  # the model's restarts: where each attempt, and the race, begins
+            for ev in (evaluations[0], *starts):
+                if ev is not evaluations[0]:
                     ax.axvline(ev.n - 0.5, color="0.6", ls=":", lw=1)
-                    where = "race" if ev.phase == "race" else f"attempt {ev.round + 1}"
-                    ax.text(ev.n, 1.0, f" {where}", transform=ax.get_xaxis_transform(),
-                            fontsize=7, va="top", color="0.4")  # fmt: skip
+                where = "race" if ev.phase == RACE else f"attempt {ev.round + 1}"
+                ax.text(ev.n, 1.0, f" {where}", transform=ax.get_xaxis_transform(),
+                        fontsize=7, va="top", color="0.4")  # fmt: skip
         repeats: dict[str, list[tuple[int, float]]] = {}
         for ev in evaluations:
             repeats.setdefault(json.dumps(ev.pairs, sort_keys=True), []).append((ev.n, ev.reward))
