@@ -157,9 +157,11 @@ class SearchProgress:
         else:  # another method: its phase, the reward just measured and the best mean
             if self.rounds > 1 and event.round != self.part:  # the model's restarts
                 self.part = event.round
-                what = "race of the attempts' results" if event.phase == RACE else "attempt"
-                if event.phase != RACE:
-                    what += f" {event.round + 1} of {self.rounds}"
+                what = (
+                    "race of the attempts' results"
+                    if event.phase == RACE
+                    else f"attempt {event.round + 1} of {self.rounds}"
+                )
                 self.progress.console.print(f"{self.preset}: {what}", markup=False)
             detail = f"{event.phase} {event.result.reward:+.4f} best {event.best_reward:+.4f}"
             if event.best_spread is not None:

@@ -198,6 +198,19 @@ def _key(pairs: Mapping[str, Pair]) -> str:
     return json.dumps({leg: list(pair) for leg, pair in pairs.items()}, sort_keys=True)
 
 
+def _spread(rewards: Sequence[float]) -> float | None:
+    """The sample standard deviation of a gait's rewards (None for one measurement)."""
+    return statistics.stdev(rewards) if len(rewards) > 1 else None
+
+
+# A gait as the progress shows the best: its mean reward, pairs, spread and measurements.
+_Standing = tuple[float, Pairs, float | None, int]
+
+
+def _standing(pairs: Pairs, rewards: Sequence[float]) -> _Standing:
+    return statistics.fmean(rewards), pairs, _spread(rewards), len(rewards)
+
+
 def model_search(
     evaluate: Evaluate,
     primitives: Sequence[str],
@@ -285,7 +298,7 @@ def model_search(
                     best_pairs=dict(gaits[top]),
                     improved=improved,
                     phase=phase,
-                    best_spread=statistics.stdev(seen[top]) if len(seen[top]) > 1 else None,
+                    best_spread=_spread(seen[top]),
                     best_count=len(seen[top]),
                 )
             )
@@ -445,7 +458,7 @@ def restarted_search(
         )  # fmt: skip
     rewards: dict[str, list[float]] = {}  # every measurement of each gait, over attempts
     spent = [0]
-    leader: list[tuple[float, Pairs, float | None, int]] = []  # the best result so far
+    leader: _Standing | None = None  # the best attempt's result so far, by its own mean
 
     def counted(pairs: Mapping[str, Pair]) -> Scored:
         result = evaluate(pairs)
@@ -458,8 +471,8 @@ def restarted_search(
             if observer is None:
                 return
             best = (event.best_reward, event.best_pairs, event.best_spread, event.best_count)
-            if leader and leader[0][0] > event.best_reward:
-                best = leader[0]
+            if leader is not None and leader[0] > event.best_reward:
+                best = leader
             observer(
                 dataclasses.replace(
                     event, round=round_, index=event.number, number=offset + event.number,
@@ -479,17 +492,11 @@ def restarted_search(
             observer=relay(k, spent[0]), hints=hints, sweep=sweep,
         ).rounds[0]  # fmt: skip
         results.append(found)
-        spread = rewards.get(_key(found.pairs), [found.reward])
-        mean = statistics.fmean(spread)
-        if not leader or mean > leader[0][0]:
-            leader[:] = [
-                (mean, found.pairs, statistics.stdev(spread) if len(spread) > 1 else None,
-                 len(spread))
-            ]  # fmt: skip
-    distinct: list[Pairs] = []
-    for found in results:
-        if all(_key(found.pairs) != _key(d) for d in distinct):
-            distinct.append(found.pairs)
+        own = _standing(found.pairs, rewards.get(_key(found.pairs), [found.reward]))
+        if leader is None or own[0] > leader[0]:
+            leader = own
+    assert leader is not None  # attempts >= 2
+    distinct = list({_key(r.pairs): r.pairs for r in results}.values())  # in attempt order
     race: dict[str, list[float]] = {_key(d): [] for d in distinct}
 
     def race_leader(fallback: Pairs) -> Pairs:
@@ -509,14 +516,8 @@ def restarted_search(
                 if observer is not None:
                     # the best so far: the race's leader by its scored evaluations, and
                     # until one is scored the best attempt's result by its own mean
-                    best = leader[0]
-                    if any(race.values()):
-                        top = race_leader(gait)
-                        scores = race[_key(top)]
-                        best = (
-                            statistics.fmean(scores), top,
-                            statistics.stdev(scores) if len(scores) > 1 else None, len(scores),
-                        )  # fmt: skip
+                    top = race_leader(gait)
+                    best = _standing(top, race[_key(top)]) if any(race.values()) else leader
                     observer(
                         SearchEvent(
                             round=attempts, index=index, number=spent[0] - 1, total=budget,

@@ -55,9 +55,9 @@ def plot_search(log: SearchLog, path: Path) -> Path | None:
         ax.step([ev.n for ev in evaluations], best, "k-", where="post", lw=1.2, label=label)
         starts = [b for a, b in itertools.pairwise(evaluations) if a.round != b.round]
         if model and starts:  # the model's restarts: where each attempt, and the race, begins
+            for ev in starts:
+                ax.axvline(ev.n - 0.5, color="0.6", ls=":", lw=1)
             for ev in (evaluations[0], *starts):
-                if ev is not evaluations[0]:
-                    ax.axvline(ev.n - 0.5, color="0.6", ls=":", lw=1)
                 where = "race" if ev.phase == RACE else f"attempt {ev.round + 1}"
                 ax.text(ev.n, 1.0, f" {where}", transform=ax.get_xaxis_transform(),
                         fontsize=7, va="top", color="0.4")  # fmt: skip
