@@ -7,6 +7,7 @@ import contextlib
 import errno
 import fcntl
 import io
+import math
 import os
 import re
 import shutil
@@ -384,6 +385,7 @@ def update_yaml_document(text: str, data: Mapping[Any, Any]) -> str:
     rt = YAML(typ="rt")
     rt.preserve_quotes = True
     rt.width = 100
+    rt.representer.add_representer(float, _represent_float)
     try:
         doc = rt.load(text) if text.strip() else None
     except RuamelError:
@@ -396,6 +398,26 @@ def update_yaml_document(text: str, data: Mapping[Any, Any]) -> str:
     buffer = io.StringIO()
     rt.dump(doc, buffer)
     return buffer.getvalue()
+
+
+def _float_text(value: float) -> str:
+    """``value`` as YAML 1.1 reads a float (PyYAML, which reads these files, needs a dot in
+    the mantissa and a signed exponent: ruamel.yaml's own ``1e-10`` reads back as text)."""
+    if math.isnan(value):
+        return ".nan"
+    if math.isinf(value):
+        return ".inf" if value > 0 else "-.inf"
+    text = repr(value)
+    mantissa, e, exponent = text.partition("e")
+    if "." not in mantissa:
+        mantissa += ".0"
+    if e and exponent[0] not in "+-":
+        exponent = "+" + exponent
+    return mantissa + e + exponent
+
+
+def _represent_float(representer: Any, value: float) -> Any:
+    return representer.represent_scalar("tag:yaml.org,2002:float", _float_text(value))
 
 
 _TOP_KEY = re.compile(r"([A-Za-z_][\w-]*)\s*:(\s|$)")

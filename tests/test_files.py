@@ -202,3 +202,13 @@ def test_config_after_the_command_is_used(tmp_path: Path, monkeypatch: pytest.Mo
     (tmp_path / "bad.yaml").write_text("sim: {seed: -1}\n")
     one_line_error(run("gaits", str(REPO / "gaits"), "--config", "bad.yaml"), r"sim.seed")
     one_line_error(run("track", "--source", "sim", "-c", "bad.yaml"), r"sim.seed")
+
+
+@pytest.mark.parametrize("value", [1e-10, 5e-324, 3e-7, 1e-5, 0.1, 3.0, 12.5])
+def test_a_float_written_to_a_config_reads_back_as_a_float(tmp_path: Path, value: float) -> None:
+    # ruamel.yaml's own 1e-10 is text to the YAML 1.1 reader (then refused as not a number)
+    path = tmp_path / "hsagait.yaml"
+    data = {"robot": "sim", "sim": {"noise": value}}
+    write_config_file(path, data)
+    assert read_config_file(path) == data
+    assert load_config(path).sim.noise == value
