@@ -1,12 +1,16 @@
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
 import yaml
+from pydantic import ValidationError
 
-from hsagait.config import N_SERVOS, load_config
+from hsagait.config import N_SERVOS, default_config_path, load_config, parse_config
 from hsagait.errors import ConfigError
+from hsagait.fileio import read_yaml
+from hsagait.search.log import config_fingerprint
 
 
 def write(tmp_path: Path, data: object, name: str = "robot.yaml") -> Path:
@@ -124,3 +128,96 @@ def test_workspace_distance(config):
     assert config.workspace.distance_to_wall(cx, cy) == pytest.approx(0.375)
     assert config.workspace.distance_to_wall(cx + 0.3, cy) == pytest.approx(0.075)
     assert config.workspace.distance_to_wall(cx + 0.5, cy) < 0
+
+
+def test_the_packaged_default_keeps_its_fingerprint(config):
+    """Resuming a search compares the log's config fingerprint: the packaged default's must not
+    move with how the config is checked (pinned before the move to pydantic)."""
+    assert config_fingerprint(config) == "aa2010d8b96d90b3"
+
+
+def test_sections_are_frozen_hashable_and_checked_on_replace(config):
+    assert hash(config.sim) == hash(load_config(search_cwd=False).sim)
+    assert {config.camera, config.tags, config.servos[0]} >= {config.camera}
+    assert dataclasses.replace(config.tags, decimate=2.0).decimate == 2.0
+    with pytest.raises(ValidationError):
+        dataclasses.replace(config.tags, decimate=9.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.sim.noise = 0.0  # type: ignore[misc]
+
+
+def test_files_name_the_gait_and_log_folders(tmp_path, config):
+    assert (config.files.gaits_dir, config.files.logs_dir) == (Path("gaits"), Path("logs"))
+    mine = load_config(write(tmp_path, {"files": {"gaits_dir": "lab/gaits"}}))
+    assert mine.files.gaits_dir == Path("lab/gaits") and mine.files.logs_dir == Path("logs")
+
+
+@pytest.mark.parametrize(
+    ("changes", "expected"),
+    [
+        ({"seed": 2_000_000}, r"^seed: value 2000000 is outside \[0, 1000000\]$"),
+        ({"seed": True}, r"^seed: expected a whole number, got True$"),
+        ({"noise": -1.0}, r"^noise: value -1 is outside \[0, 100\]$"),
+    ],
+)
+def test_with_sim_checks_the_change_and_names_the_setting(config, changes, expected):
+    with pytest.raises(ConfigError, match=expected) as info:
+        config.with_sim(**changes)
+    assert info.value.fields == tuple(changes)
+    assert config.with_sim(seed=5).sim.seed == 5
+
+
+@pytest.mark.parametrize(
+    ("data", "expected"),
+    [
+        # An unknown key is reported before the fields it leaves missing, as before.
+        (
+            {"search": {"zz": 3}},
+            r"field 'search.zz': unknown field; allowed: settle_time, ",
+        ),
+        (
+            {"trace": {"tolerance": [0.1, 0.1]}},
+            r"field 'trace.tolerance': expected 3 numbers, got 2$",
+        ),
+        (
+            {"primitives": {"extend": [1, 0, 1]}},
+            r"field 'primitives.extend': expected 4 numbers, got 3$",
+        ),
+        (
+            {"tags": {"lost_tag_timeout": -1}},
+            r"field 'tags.lost_tag_timeout': value -1 must be >= 0$",
+        ),
+        (
+            {"tags": {"family": "tag36h10"}},
+            r"value 'tag36h10' \(did you mean 'tag36h11'\?\) is not",
+        ),
+        ({"sim": {"noise": float("nan")}}, r"field 'sim.noise': expected a number, got nan$"),
+        (
+            {"sim": {"fast_wear": "yes"}},
+            r"field 'sim.fast_wear': expected true or false, got 'yes'$",
+        ),
+        (
+            {"serial": {"retries": 2.0}},
+            r"field 'serial.retries': expected a whole number, got 2.0$",
+        ),
+        ({"camera": {"device": [0]}}, r"field 'camera.device': expected a camera index or path"),
+        ({"servos": {"x": {}}}, r"field 'servos.x': expected a whole number as a key, got 'x'$"),
+        ({"legs": "ABCD"}, r"field 'legs': expected a list of names, got 'ABCD'$"),
+        ({"files": {"history_versions": 0}}, r"'files.history_versions': value 0 is outside \["),
+        ({"workspace": {"margin": 0.5}}, r"'workspace.margin': value 0.5 leaves no room in a 0.75"),
+    ],
+)
+def test_more_bad_fields_are_named(tmp_path, data, expected):
+    path = write(tmp_path, data)
+    with pytest.raises(ConfigError, match=expected) as info:
+        load_config(path)
+    assert str(info.value).startswith(f"{path}: field '") and "\n" not in str(info.value)
+
+
+def test_incomplete_data_lists_every_missing_field():
+    data = read_yaml(default_config_path(), ConfigError)
+    del data["adapt"]["half_life"], data["adapt"]["min_cycles"]
+    with pytest.raises(ConfigError, match=r"^c.yaml: field 'adapt': missing field\(s\): "):
+        parse_config(data, "c.yaml")
+    with pytest.raises(ConfigError, match=r"half_life, min_cycles$"):
+        parse_config(data, "c.yaml")
