@@ -26,6 +26,7 @@ class BodyConfig:
 
 
 def _increasing(pulses: tuple[float, float, float]) -> tuple[float, float, float]:
+    # Hand-written: an order between the items is no Field constraint.
     if not pulses[0] < pulses[1] < pulses[2]:
         raise invalid(f"pulses {list(pulses)} must increase (states 0 < 0.5 < 1)")
     return pulses

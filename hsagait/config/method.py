@@ -31,6 +31,7 @@ class WorkspaceConfig:
 
     @model_validator(mode="after")
     def _room(self) -> WorkspaceConfig:
+        # Hand-written: a rule across two fields.
         if self.margin * 2 >= self.size:
             raise invalid(
                 f"value {self.margin:g} leaves no room in a {self.size:g} m cage", "margin"

@@ -58,6 +58,7 @@ State = Annotated[tuple[Unit, ...], Field(min_length=SERVOS_PER_LEG, max_length=
 
 
 def _four_legs(legs: tuple[str, ...]) -> tuple[str, ...]:
+    # Hand-written: distinct items are no Field constraint (and one message says both rules).
     if len(legs) * SERVOS_PER_LEG != N_SERVOS or len(set(legs)) != len(legs):
         raise invalid(f"expected 4 distinct leg names (16 servos / 4 per leg), got {list(legs)}")
     return legs
@@ -91,6 +92,7 @@ class ConfigFile:
     @field_validator("format")
     @classmethod
     def _format(cls, value: int) -> int:
+        # Hand-written (not Literal[1]): the message says which version this hsagait reads.
         if value != CONFIG_FORMAT:
             raise invalid(f"version {value} is not supported; this hsagait reads {CONFIG_FORMAT}")
         return value

@@ -23,7 +23,8 @@ TAG_FAMILIES: tuple[str, ...] = typing.get_args(TagFamily)
 
 
 def _radians(value: float) -> float:
-    """A tilt angle within +-MAX_TILT; the error says radians (and converts a likely degree)."""
+    """A tilt angle within +-MAX_TILT; the error says radians (and converts a likely degree).
+    Hand-written for that message: a Field bound would only say the range."""
     if abs(value) > MAX_TILT:
         hint = (
             f"; was it meant in degrees? {value:g} deg is {math.radians(value):.4f} rad"
@@ -38,6 +39,7 @@ def _radians(value: float) -> float:
 
 
 def _coefficients(values: tuple[float, ...]) -> tuple[float, ...]:
+    # Hand-written: a set of allowed lengths is no Field constraint.
     if len(values) not in (4, 5, 8, 12, 14):
         raise invalid(f"expected 4, 5, 8, 12 or 14 coefficients, got {len(values)}")
     return values
@@ -89,6 +91,7 @@ class CameraConfig:
     @model_validator(mode="before")
     @classmethod
     def _moved(cls, data: Any) -> Any:
+        # Hand-written: a removed key gets where it went, not just "unknown field".
         if isinstance(data, dict) and "mount_height" in data:
             raise invalid(
                 "moved to sim.camera.mount_height: it places the simulated camera (the tracker "
@@ -107,6 +110,7 @@ class CameraConfig:
 
     @model_validator(mode="after")
     def _intrinsics_together(self) -> CameraConfig:
+        # Hand-written: a rule across five fields.
         given = [k for k in INTRINSICS if getattr(self, k) is not None]
         if given and len(given) < len(INTRINSICS):
             missing = [k for k in INTRINSICS if getattr(self, k) is None]
@@ -139,6 +143,7 @@ class TagsConfig:
 
     @model_validator(mode="after")
     def _distinct_ids(self) -> TagsConfig:
+        # Hand-written: a rule across two fields.
         if self.origin_id == self.robot_id:
             raise invalid(
                 f"value {self.robot_id} equals tags.origin_id; the two tags need distinct ids",
