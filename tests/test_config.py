@@ -150,6 +150,10 @@ def test_files_name_the_gait_and_log_folders(tmp_path, config):
     assert (config.files.gaits_dir, config.files.logs_dir) == (Path("gaits"), Path("logs"))
     mine = load_config(write(tmp_path, {"files": {"gaits_dir": "lab/gaits"}}))
     assert mine.files.gaits_dir == Path("lab/gaits") and mine.files.logs_dir == Path("logs")
+    with pytest.raises(
+        ConfigError, match=r"field 'files.logs_dir': expected a folder name, got ''"
+    ):
+        load_config(write(tmp_path, {"files": {"logs_dir": ""}}))
 
 
 @pytest.mark.parametrize(

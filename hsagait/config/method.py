@@ -7,7 +7,7 @@ import dataclasses
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 from pydantic.dataclasses import dataclass
 
 from hsagait.config.validation import (
@@ -57,6 +57,14 @@ class FilesConfig:
     # overwritten file (.history/)
     gaits_dir: Path = Path("gaits")  # the user's gaits (relative: to the working directory)
     logs_dir: Path = Path("logs")  # the user's search logs (relative: to the working directory)
+
+    @field_validator("gaits_dir", "logs_dir", mode="before")
+    @classmethod
+    def _folder(cls, value: Any) -> Any:
+        # Hand-written: pydantic takes "" for a Path (the working directory, unasked for).
+        if not isinstance(value, (str, Path)) or str(value) == "":
+            raise invalid(f"expected a folder name, got {show(value)}")
+        return value
 
 
 Tolerance = Annotated[Number, Field(ge=1e-4, le=10.0)]

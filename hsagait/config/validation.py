@@ -57,6 +57,9 @@ def show(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
+_UNKNOWN = ("extra_forbidden", "unexpected_keyword_argument", "invalid_key")
+
+
 def describe(error: ValidationError, root: type) -> tuple[str, str]:
     """The field (dotted path) and message of ``error``'s first problem, ``root`` being the
     class validated. Pydantic's own wording names neither the file nor both bounds of a range,
@@ -69,6 +72,7 @@ def describe(error: ValidationError, root: type) -> tuple[str, str]:
     if kind == "config":
         at = str(ctx.get("at", ""))
         return (f"{where}.{at}" if where and at else where or at), str(ctx["message"])
+    where = where or "(top level)"
     if kind == "missing" and loc and isinstance(loc[-1], int):  # a fixed-length list
         size = len(typing.get_args(_unwrap(parent)[0]))
         return where.rsplit("[", 1)[0], f"expected {size} numbers, got {len(value)}"
@@ -79,7 +83,7 @@ def describe(error: ValidationError, root: type) -> tuple[str, str]:
             if e["type"] == "missing" and e["loc"][:-1] == loc[:-1]
         ]
         return where.rpartition(".")[0] or "(top level)", f"missing field(s): {', '.join(names)}"
-    if kind in ("extra_forbidden", "unexpected_keyword_argument"):
+    if kind in _UNKNOWN:
         allowed = _fields(parent)
         return where, (
             f"unknown field{did_you_mean(where.rsplit('.', 1)[-1], allowed)}; "
@@ -161,7 +165,7 @@ def _walk(root: Any, loc: tuple[int | str, ...]) -> tuple[str, tuple[Any, list[A
             args = typing.get_args(base)
             tp = args[0] if len(args) == 2 and args[1] is Ellipsis else args[int(part)]
         else:
-            path, tp = f"{path}.{part}", None
+            path, tp = (f"{path}.{part}" if path else str(part)), None
     return path, (tp, extra), parent, False
 
 
@@ -169,7 +173,7 @@ def _rank(error: ErrorDetails) -> int:
     """Which problem to report: an unknown key first, then a list of the wrong length (pydantic
     also says "too short" when an item is bad; that one goes last)."""
     kind, ctx, value = error["type"], error.get("ctx") or {}, error["input"]
-    if kind in ("extra_forbidden", "unexpected_keyword_argument"):
+    if kind in _UNKNOWN:
         return 0
     if kind == "missing" and error["loc"] and isinstance(error["loc"][-1], int):
         return 1
