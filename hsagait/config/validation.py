@@ -1,4 +1,4 @@
-"""What every config section shares: strict field types, the section decorator, and the one
+"""What every config section shares: the strict field types, the section config, and the one
 formatter that turns a pydantic error into hsagait's one-line message (file, dotted field,
 value and what is allowed)."""
 
@@ -23,8 +23,6 @@ Flag = Annotated[bool, Strict()]
 Text = Annotated[str, Strict(), Field(min_length=1)]
 Pair = tuple[Number, Number]
 Unit = Annotated[Number, Field(ge=0.0, le=1.0)]
-
-
 Positive = Annotated[Number, Field(gt=0)]
 
 # Every section is ``@dataclass(frozen=True, config=SECTION)`` (pydantic's): frozen and hashable,
