@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterable, Mapping
+from enum import Enum
+from typing import TypeVar
 
 
 class HsagaitError(Exception):
@@ -64,6 +66,31 @@ def did_you_mean(value: str, allowed: Iterable[str]) -> str:
     """Return ' (did you mean 'x'?)' for the closest allowed name, or ''."""
     match = difflib.get_close_matches(value, list(allowed), n=1, cutoff=0.5)
     return f" (did you mean '{match[0]}'?)" if match else ""
+
+
+class Choice(str, Enum):
+    """One of a closed set of names the user picks from (a trace's ``--controller``, ``--place``,
+    ...). A member is its name as a ``str``: the same on the command line, in files and in
+    messages (``str()`` and f-strings give the name, on every Python)."""
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """Every name, in definition order (for messages and help text)."""
+        return tuple(str(member.value) for member in cls)
+
+    @classmethod
+    def lookup(cls: type[_C], name: object) -> _C | None:
+        """The member called ``name``, or None when there is none."""
+        try:
+            return cls(name)
+        except ValueError:
+            return None
+
+
+_C = TypeVar("_C", bound=Choice)
 
 
 def choices(allowed: Iterable[str]) -> str:

@@ -21,10 +21,15 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, TypeVar, runtime_checkable
 
 from hsagait.config import N_SERVOS
 from hsagait.errors import RigError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+_Angle = TypeVar("_Angle", float, "np.ndarray")
 
 
 @dataclass(frozen=True)
@@ -44,8 +49,8 @@ class Pose:
         return (c * dx + s * dy, -s * dx + c * dy, wrap_angle(self.theta - start.theta))
 
 
-def wrap_angle(angle: float) -> float:
-    """Wrap an angle to [-pi, pi)."""
+def wrap_angle(angle: _Angle) -> _Angle:
+    """Wrap an angle (or an array of them, element-wise) to [-pi, pi)."""
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 

@@ -7,7 +7,7 @@
   the tolerance.
 - ``paper``: the paper's rule exactly (correct only a drift past the tolerance).
 
-A new controller plugs in here: a name in ``CONTROLLERS`` and a branch in :func:`trace`,
+A new controller plugs in here: a member of :class:`Controller` and a branch in :func:`trace`,
 returning a :class:`~hsagait.trace.session.TraceResult` from a ``TraceSession``.
 """
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hsagait.errors import TraceError, choices, did_you_mean
+from hsagait.errors import Choice, TraceError, choices, did_you_mean
 from hsagait.rig import Rig
 from hsagait.trace.library import GaitLibrary
 from hsagait.trace.paths import Polyline
@@ -23,23 +23,34 @@ from hsagait.trace.predictive import check_motion, trace_predictive
 from hsagait.trace.scheduler import trace_closed_loop
 from hsagait.trace.session import Observer, RowObserver, TraceResult
 
-PREDICTIVE, THRESHOLD, PAPER = "predictive", "threshold", "paper"
-CONTROLLERS = (PREDICTIVE, THRESHOLD, PAPER)
+
+class Controller(Choice):
+    """The closed-loop controllers, by the name ``--controller`` takes."""
+
+    PREDICTIVE = "predictive"
+    THRESHOLD = "threshold"
+    PAPER = "paper"
 
 
-def check_controller(name: str) -> None:
-    if name not in CONTROLLERS:
+PREDICTIVE, THRESHOLD, PAPER = Controller.PREDICTIVE, Controller.THRESHOLD, Controller.PAPER
+CONTROLLERS = Controller.names()
+
+
+def check_controller(name: str) -> Controller:
+    """The controller called ``name``; a one-line error naming the allowed ones otherwise."""
+    controller = Controller.lookup(name)
+    if controller is None:
         raise TraceError(
             f"{{controller}}: unknown controller '{name}'{did_you_mean(name, CONTROLLERS)}; "
             f"allowed: {choices(CONTROLLERS)}",
             fields=("controller",),
         )
+    return controller
 
 
 def check_path_for(controller: str, path: Polyline, library: GaitLibrary, label: str) -> None:
     """What the controller refuses before the robot moves (a curve too tight to follow)."""
-    check_controller(controller)
-    if controller == PREDICTIVE:
+    if check_controller(controller) == PREDICTIVE:
         check_motion(path, library, label)
 
 
@@ -59,8 +70,8 @@ def trace(
 
     Raises :class:`~hsagait.trace.session.TraceStopped` (log saved) on a safety stop.
     """
-    check_controller(controller)
-    if controller == PREDICTIVE:
+    chosen = check_controller(controller)
+    if chosen == PREDICTIVE:
         return trace_predictive(
             rig, path, library, tolerance=tolerance, log_path=log_path, observer=observer,
             on_row=on_row,
@@ -73,6 +84,6 @@ def trace(
         check_every=check_every,
         log_path=log_path,
         observer=observer,
-        anticipate=controller == THRESHOLD,
+        anticipate=chosen == THRESHOLD,
         on_row=on_row,
     )

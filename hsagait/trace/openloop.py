@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from hsagait.errors import TraceError, check_whole, choices, did_you_mean
+from hsagait.errors import Choice, TraceError, check_whole, choices, did_you_mean
 from hsagait.interfaces import Pose, wrap_angle
 from hsagait.rig import Rig
 from hsagait.trace.library import GAIT_AXES, GAIT_NAMES, GaitLibrary
@@ -37,7 +37,16 @@ from hsagait.trace.scheduler import ClosedLoop
 from hsagait.trace.segments import ROTATE, TRANSLATE, Segment, decompose
 from hsagait.trace.session import Observer, RowObserver, TraceResult, TraceSession
 
-PLANS = ("primary", "model", "aimed")
+
+class Plan(Choice):
+    """The open-loop plans (``--plan``): see :func:`plan_open_loop`."""
+
+    PRIMARY = "primary"
+    MODEL = "model"
+    AIMED = "aimed"
+
+
+PLANS = Plan.names()
 AIM_ITERATIONS = 3  # aim, turn, aim again from where the turn left the robot
 # rad: an arc turning more is split. 0.6 (34°) traced the worn robots' N best of 0.45, 0.5,
 # 0.6, 0.75 and pi/2 (docs/adaptation.md, 30 pairs on each of 4 robots): a shorter arc
@@ -58,19 +67,23 @@ class PlannedMove:
     event: str = PRIMARY
 
 
-def unknown_plan(plan: str) -> TraceError:
-    return TraceError(
-        f"{{plan}}: unknown plan '{plan}'{did_you_mean(plan, PLANS)}; allowed: {choices(PLANS)}",
-        fields=("plan",),
-    )
+def known_plan(plan: str) -> Plan:
+    """The open-loop plan called ``plan``; an unknown name is refused."""
+    chosen = Plan.lookup(plan)
+    if chosen is None:
+        raise TraceError(
+            f"{{plan}}: unknown plan '{plan}'{did_you_mean(plan, PLANS)}; "
+            f"allowed: {choices(PLANS)}",
+            fields=("plan",),
+        )
+    return chosen
 
 
 def check_plan(plan: str | None, open_loop: bool) -> None:
     """Refuse an unknown open-loop plan, or a plan without open loop."""
     if plan is None:
         return
-    if plan not in PLANS:
-        raise unknown_plan(plan)
+    known_plan(plan)
     if not open_loop:
         raise TraceError(
             f"{{plan}} {plan}: {{plan}} applies to {{open_loop}} only; add {{open_loop}} or "
@@ -320,14 +333,13 @@ def plan_open_loop(
     anticipate: bool = True,
 ) -> list[PlannedMove]:
     """The gait sequence for ``segments`` from the library's stored mean velocities."""
-    if plan == "primary":
+    chosen = known_plan(plan)
+    if chosen == Plan.PRIMARY:
         return plan_primary(segments, library)
-    if plan not in PLANS:
-        raise unknown_plan(plan)
     if start is None:
         seg = segments[0]
         start = Pose(seg.start[0], seg.start[1], seg.heading_from, 0.0)
-    if plan == "aimed":
+    if chosen == Plan.AIMED:
         return plan_aimed(segments, library, start)
     return plan_model(
         segments,
@@ -357,9 +369,11 @@ def trace_open_loop(
     the planner's. Raises TraceStopped (log saved) on a safety stop."""
     every = check_every if check_every is not None else rig.config.trace.check_every
     check_whole("check_every", every, TraceError)
-    if plan not in PLANS:
-        raise unknown_plan(plan)
-    log = PoseLog(path=path, mode="open loop" if plan == "primary" else f"open loop, {plan} plan")
+    chosen = known_plan(plan)
+    log = PoseLog(
+        path=path,
+        mode="open loop" if chosen == Plan.PRIMARY else f"open loop, {chosen} plan",
+    )
     driver = TraceSession(rig, library, log, observer=observer, on_row=on_row)
     with driver.session(log_path):
         pose = driver.read_pose()

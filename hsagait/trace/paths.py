@@ -15,14 +15,24 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from hsagait.config import WorkspaceConfig
-from hsagait.errors import TraceError, choices, did_you_mean
+from hsagait.errors import Choice, TraceError, choices, did_you_mean
 from hsagait.fileio import read_yaml
 
 Point = tuple[float, float]
 Polyline = tuple[Point, ...]
 
 DEFAULT_LETTER_HEIGHT = 0.30  # m: the paper's closed-loop N
-PLACEMENTS = ("center", "robot", "table")
+
+
+class Placement(Choice):
+    """Where a path goes in the table frame (``--place``; :func:`place`)."""
+
+    CENTER = "center"
+    ROBOT = "robot"
+    TABLE = "table"
+
+
+PLACEMENTS = Placement.names()
 
 # Unit-height letters drawn as one continuous stroke each (x right, y up), start first.
 LETTERS: dict[str, Polyline] = {
@@ -212,14 +222,16 @@ def translate(points: Polyline, dx: float, dy: float) -> Polyline:
     return tuple((x + dx, y + dy) for x, y in points)
 
 
-def check_placement(placement: str) -> None:
-    """Refuse an unknown placement name."""
-    if placement not in PLACEMENTS:
+def check_placement(placement: str) -> Placement:
+    """The placement called ``placement``; an unknown name is refused."""
+    chosen = Placement.lookup(placement)
+    if chosen is None:
         raise TraceError(
             f"{{placement}}: unknown placement '{placement}'"
             f"{did_you_mean(placement, PLACEMENTS)}; allowed: {choices(PLACEMENTS)}",
             fields=("placement",),
         )
+    return chosen
 
 
 def place(
@@ -230,14 +242,14 @@ def place(
     ``center``: its bounding box centred on the cage centre; ``robot``: its first point at
     ``robot`` (the robot's current position); ``table``: as given (table-frame coordinates).
     """
-    check_placement(placement)
-    if placement == "table":
+    chosen = check_placement(placement)
+    if chosen == Placement.TABLE:
         return points
-    if placement == "center":
+    if chosen == Placement.CENTER:
         xmin, ymin, xmax, ymax = bounds(points)
         cx, cy = workspace.center
         return translate(points, cx - (xmin + xmax) / 2, cy - (ymin + ymax) / 2)
-    if placement == "robot":
+    if chosen == Placement.ROBOT:
         if robot is None:
             raise TraceError("placement 'robot' needs the robot's position")
         return translate(points, robot[0] - points[0][0], robot[1] - points[0][1])

@@ -332,11 +332,6 @@ def _last(values: np.ndarray) -> np.ndarray:
     return values[np.arange(len(_LENGTHS)), _LENGTHS - 1]
 
 
-def _wrap(angles: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi)."""
-    return (angles + math.pi) % (2 * math.pi) - math.pi
-
-
 class Polyline2:
     """A run's polyline for projections: points, edge directions, arc length."""
 
@@ -428,7 +423,7 @@ class PredictiveTracer:
             # Within a horizon the robot gets no further than its fastest gait takes it.
             reach = 0.01 + _PLANS.shape[1] * float(np.max(np.hypot(means[:, 0], means[:, 1])))
             s, lateral, tangent = line.project(flat[:, :2], s_now, reach)
-            heading_error = _wrap(flat[:, 2] + flip - tangent)
+            heading_error = wrap_angle(flat[:, 2] + flip - tangent)
             ahead = lateral + LOOKAHEAD * np.sin(heading_error)
             per_cycle = (
                 np.square(ahead / w.lateral)
@@ -489,7 +484,7 @@ class PredictiveTracer:
             per_cycle = (
                 np.square(drift / self.position) + spread.reshape(-1) / self.position**2
             ).reshape(shape)
-            left = np.abs(_wrap(pivot.heading - _last(poses[:, :, 2])))
+            left = np.abs(wrap_angle(pivot.heading - _last(poses[:, :, 2])))
             rate = (abs(remaining) - left) / (rate_primary * _LENGTHS)
             cost = _mean_over_plan(per_cycle) - PROGRESS_WEIGHT * np.minimum(rate, 1.0)
             gait = GAIT_NAMES[int(_PLANS[int(np.argmin(cost)), 0])]

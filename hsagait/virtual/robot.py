@@ -41,7 +41,7 @@ from typing import IO, Any
 import numpy as np
 
 from hsagait.config import SERVOS_PER_LEG, RobotConfig, default_config_path, merge, parse_config
-from hsagait.errors import ConfigError, HsagaitError, RigError
+from hsagait.errors import Choice, ConfigError, HsagaitError, RigError, choices
 from hsagait.fileio import atomic_write_text, check_folder, dump_yaml, keep_previous, read_yaml
 from hsagait.interfaces import Pose
 from hsagait.virtual.board import OutputChange, ServoBoard, cached_binary
@@ -53,7 +53,16 @@ PHYSICS_INTERVAL = 0.005  # s between physics updates (the world follows the wal
 REPORT_SETTLE = 0.25  # s the outputs must hold still before the servo report
 PRIMITIVE_MATCH = 0.02  # state units: an actuator this close to a primitive's state matches
 JPEG_QUALITY = 95
-TAG_ROLES = ("robot", "origin")
+
+
+class TagRole(Choice):
+    """The two tags the camera sees (``--cover-tag``, :meth:`VirtualRobot.cover`)."""
+
+    ROBOT = "robot"
+    ORIGIN = "origin"
+
+
+TAG_ROLES = TagRole.names()
 MAX_FRAME_DELAY = 10.0  # s
 
 
@@ -118,9 +127,9 @@ class Faults:
                 f"{MAX_FRAME_DELAY:g}] s",
                 fields=("frame_delay",),
             )
-        if self.cover_tag is not None and self.cover_tag not in TAG_ROLES:
+        if self.cover_tag is not None and TagRole.lookup(self.cover_tag) is None:
             raise RigError(
-                f"{{cover_tag}}: '{self.cover_tag}' is not a tag; allowed: 'robot' or 'origin'",
+                f"{{cover_tag}}: '{self.cover_tag}' is not a tag; allowed: {choices(TAG_ROLES)}",
                 fields=("cover_tag",),
             )
         if self.oscillator_hz is not None and not 20_000_000 <= self.oscillator_hz <= 30_000_000:
@@ -397,8 +406,8 @@ class VirtualRobot:
 
     def cover(self, role: str, seconds: float = math.inf) -> None:
         """Cover the ``robot`` or ``origin`` tag for ``seconds`` (a hand in the view)."""
-        if role not in TAG_ROLES:
-            raise RigError(f"cover: '{role}' is not a tag; allowed: 'robot' or 'origin'")
+        if TagRole.lookup(role) is None:
+            raise RigError(f"cover: '{role}' is not a tag; allowed: {choices(TAG_ROLES)}")
         with self._lock:
             self._camera.occlude(role, until=self._world.time + seconds)
         how = "" if math.isinf(seconds) else f" for {seconds:g} s"
