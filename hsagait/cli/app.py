@@ -42,7 +42,9 @@ class _Group(TyperGroup):
         try:
             return super().invoke(ctx)
         except HsagaitError as exc:
-            common.err_console.print(f"error: {common.message(exc)}", markup=False, soft_wrap=True)
+            common.err_console.print(
+                f"error: {common.message(exc, ctx)}", markup=False, soft_wrap=True
+            )
             raise typer.Exit(1) from None
         except KeyboardInterrupt:
             # Commands park the robot in their own `finally`; this only reports it.

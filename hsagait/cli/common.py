@@ -3,12 +3,13 @@ library errors name the command-line flags."""
 
 from __future__ import annotations
 
+import functools
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Protocol
 
 import typer
 from rich.console import Console
@@ -28,58 +29,72 @@ SPAWN_VIEW = "spawn"  # what a bare --view means (hsagait.view.SPAWN)
 console = Console(width=int(os.environ.get("HSAGAIT_WIDTH", "0")) or None, highlight=False)
 err_console = Console(stderr=True, highlight=False)
 
-# The flag that sets each library field a message may name as ``{field}`` (hsagait.errors).
-FLAGS = {
-    "age": "--age",
-    "annotate": "--annotate",
-    "camera_port": "--camera-port",
-    "check_every": "--check-every",
-    "coef": "--coef",
-    "config": "--config",
-    "csv": "--csv",
-    "cover_tag": "--cover-tag",
-    "cycles": "--cycles",
-    "dead": "--dead",
-    "drop_frames": "--drop-frames",
-    "frame_delay": "--frame-delay",
-    "frames": "--frames",
-    "gaits_dir": "--gaits-dir",
-    "hint": "--hint",
-    "ignore_online": "--ignore-online",
-    "link": "--link",
-    "log": "--log",
-    "logs_dir": "--logs-dir",
-    "measure_cycles": "--measure-cycles",
-    "measure_repeats": "--measure-repeats",
-    "method": "--method",
-    "method_seed": "--method-seed",
-    "no_hint": "--no-hint",
-    "budget": "--budget",
-    "open_loop": "--open-loop",
-    "oscillator": "--oscillator",
-    "out": "--out",
-    "placement": "--place",
-    "plan": "--plan",
-    "plot": "--plot",
-    "port": "--port",
-    "repeats": "--repeats",
-    "resume": "--resume",
-    "reverse": "--reverse",
-    "reward": "--reward",
-    "robot": "--robot",
-    "rounds": "--rounds",
-    "seed": "--seed",
-    "settle_time": "--settle",
-    "size": "--size",
-    "step_delay": "--step-delay",
-    "store": "--no-store",
-    "swap": "--swap",
-    "tolerance": "--tolerance",
-    "unplug_after": "--unplug-after",
-    "unplug_for": "--unplug-for",
-    "view": "--view",
-    "write_config": "--write-config",
-}
+# A library field whose flag is named after neither its option's parameter nor its long flag
+# (see flag_names): the search's run setting ``settle_time`` is ``--settle``, and ``store`` is
+# named in messages that point at the switch that turns storing off.
+_OTHER_FLAGS = {"settle_time": "--settle", "store": "--no-store"}
+
+
+class _Parameter(Protocol):
+    """What flag_names reads of a click parameter."""
+
+    name: str | None
+    opts: list[str]
+
+
+class _Command(Protocol):
+    """What flag_names reads of a click command (a group has ``commands`` too)."""
+
+    params: list[Any]
+
+
+def _commands(command: _Command) -> Iterator[_Command]:
+    """``command`` and every command below it, depth first in registration order."""
+    yield command
+    for sub in getattr(command, "commands", {}).values():
+        yield from _commands(sub)
+
+
+def flag_names(commands: Iterable[_Command]) -> dict[str, str]:
+    """The flag that sets each library field a message may name as ``{field}``
+    (hsagait.errors), read off the commands' options: a field is an option's parameter name
+    (``method_seed``) or its long flag's name (``annotate`` for ``--annotate``), shown as the
+    option's first long flag. The first command that has the field decides."""
+    names: dict[str, str] = {}
+    for command in commands:
+        for param in command.params:
+            option: _Parameter = param
+            flags = [o for o in option.opts if o.startswith("--")]
+            if not flags or option.name is None:
+                continue
+            names.setdefault(option.name, flags[0])
+            names.setdefault(flags[0][2:].replace("-", "_"), flags[0])
+    return names | _OTHER_FLAGS
+
+
+@functools.cache
+def _app_command() -> _Command:
+    """The whole ``hsagait`` command tree (for a message shown outside a command)."""
+    import typer.main
+
+    from hsagait.cli.app import app
+
+    command: _Command = typer.main.get_command(app)
+    return command
+
+
+def message(exc: HsagaitError, ctx: typer.Context | None = None) -> str:
+    """A library error as the user of the command line reads it (fields shown as flags): the
+    flags of the command ``ctx`` runs (and the subcommand it invoked) first, then those of
+    every command (a field names the same flag in each: tests/test_cli_flags.py)."""
+    running: list[_Command] = []
+    if ctx is not None:
+        running.append(ctx.command)
+        name = ctx.invoked_subcommand
+        sub = getattr(ctx.command, "commands", {}).get(name) if name is not None else None
+        if sub is not None:
+            running.append(sub)
+    return exc.render(flag_names([*running, *_commands(_app_command())]))
 
 
 # How a run that was stopped from outside ends, the same for every command: Ctrl-C exits 130
@@ -115,11 +130,6 @@ def note_created(folder: Path | None) -> None:
 def kept_note(backup: Path | None) -> str:
     """' (previous version kept as PATH)', or '' when there was no previous version."""
     return f" (previous version kept as {backup})" if backup is not None else ""
-
-
-def message(exc: HsagaitError) -> str:
-    """A library error as the user of the command line reads it (fields shown as flags)."""
-    return exc.render(FLAGS)
 
 
 @dataclass
