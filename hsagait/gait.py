@@ -24,7 +24,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict, cast
 
 from hsagait.config import N_SERVOS, STEP_DELAY_RANGE, RobotConfig
 from hsagait.errors import ConfigError, GaitError, choices, did_you_mean
@@ -36,6 +36,7 @@ from hsagait.fileio import (
     keep_previous,
     read_yaml,
 )
+from hsagait.interfaces import check_states
 
 GAIT_FORMAT = 1
 NEUTRAL_NAME = "neutral"
@@ -135,6 +136,15 @@ def iso_time(when: datetime) -> str:
     return when.astimezone(timezone.utc).isoformat(timespec="seconds")
 
 
+class GaitReward(TypedDict, total=False):
+    """A searched gait's ``reward:``, as the search wrote it (hsagait.reward's
+    ``Reward.to_dict``; ``reward_from_dict`` reads it back into a Reward). A plain mapping,
+    because the gait sits beside the reward module, not above it (pyproject.toml's layers)."""
+
+    preset: str
+    coefficients: dict[str, float]
+
+
 @dataclass(frozen=True)
 class Gait:
     """A gait: its steps (always resolved) and, for searched gaits, the primitive pair per leg.
@@ -147,7 +157,7 @@ class Gait:
     steps: tuple[Step, ...]
     legs: Mapping[str, Pair] | None = None
     step_delay: float | None = None
-    reward: Mapping[str, Any] | None = None
+    reward: GaitReward | None = None
     velocity: Velocity | None = None
     provenance: Mapping[str, Any] = field(default_factory=dict)
     online: OnlineVelocity | None = None
@@ -223,21 +233,19 @@ def _triple(source: str, where: str, value: Any) -> tuple[float, float, float]:
 
 
 def parse_steps(source: str, raw: Any, where: str = "steps") -> tuple[Step, ...]:
-    """Validate raw steps: a non-empty list of 16-state rows, states in [0, 1]."""
+    """Validate raw steps: a non-empty list of 16-state rows, states in [0, 1]
+    (:func:`~hsagait.interfaces.check_states` checks each row, as it checks a robot command)."""
     if not isinstance(raw, list) or not raw:
         raise _fail(source, where, f"expected a non-empty list of {N_SERVOS}-state rows")
     steps = []
     for k, row in enumerate(raw):
-        if not isinstance(row, list) or len(row) != N_SERVOS:
-            got = len(row) if isinstance(row, list) else repr(row)
-            raise _fail(source, f"{where}[{k}]", f"expected {N_SERVOS} servo states, got {got}")
-        states = []
-        for i, v in enumerate(row):
-            s = _number(source, f"{where}[{k}][{i}]", v)
-            if not 0.0 <= s <= 1.0:
-                raise _fail(source, f"{where}[{k}][{i}]", f"state {s:g} is outside [0, 1]")
-            states.append(s)
-        steps.append(tuple(states))
+        if not isinstance(row, list):
+            raise _fail(source, f"{where}[{k}]", f"expected {N_SERVOS} servo states, got {row!r}")
+
+        def fault(servo: int | None, problem: str, row_at: str = f"{where}[{k}]") -> GaitError:
+            return _fail(source, row_at if servo is None else f"{row_at}[{servo}]", problem)
+
+        steps.append(tuple(check_states(row, fault)))
     return tuple(steps)
 
 
@@ -360,6 +368,38 @@ def parse_gait(data: Any, config: RobotConfig, source: str, *, online: bool = Tr
 
     With ``online=False`` the ``online:`` section is neither read nor checked (a corrupt one
     cannot stop the gait from being used); it is kept in ``Gait.ignored_online``."""
+    fields = _gait_fields(data, source)
+    name = fields.get("name", Path(source).stem)
+    if not isinstance(name, str) or not name:
+        raise _fail(source, "name", f"expected text, got {name!r}")
+    legs = None if fields.get("legs") is None else _legs(source, fields["legs"], config)
+    steps = _steps(source, fields.get("steps"), legs, config)
+    step_delay = None
+    if fields.get("step_delay") is not None:
+        step_delay = check_step_delay(
+            _number(source, "step_delay", fields["step_delay"]), f"{source}: field 'step_delay'"
+        )
+    reward = None if fields.get("reward") is None else _reward(source, fields["reward"])
+    velocity = None if fields.get("velocity") is None else _velocity(source, fields["velocity"])
+    provenance = fields.get("provenance") or {}
+    if not isinstance(provenance, dict):
+        raise _fail(source, "provenance", "expected a mapping")
+    raw_online = fields.get("online")
+    return Gait(
+        name=name,
+        steps=steps,
+        legs=legs,
+        step_delay=step_delay,
+        reward=reward,
+        velocity=velocity,
+        provenance=provenance,
+        online=parse_online(source, raw_online) if online and raw_online is not None else None,
+        ignored_online=None if online else raw_online,
+    )
+
+
+def _gait_fields(data: Any, source: str) -> dict[str, Any]:
+    """The file's fields: a mapping of known fields, of the format this hsagait reads."""
     if data is None:
         raise GaitError(f"{source}: the file is empty; a gait needs 'format', 'legs' or 'steps'")
     if not isinstance(data, dict):
@@ -383,116 +423,105 @@ def parse_gait(data: Any, config: RobotConfig, source: str, *, online: bool = Tr
         raise _fail(
             source, "format", f"version {fmt!r} is not supported; this hsagait reads {GAIT_FORMAT}"
         )
-    name = data.get("name", Path(source).stem)
-    if not isinstance(name, str) or not name:
-        raise _fail(source, "name", f"expected text, got {name!r}")
+    return data
 
-    legs: dict[str, Pair] | None = None
-    if data.get("legs") is not None:
-        raw_legs = data["legs"]
-        if not isinstance(raw_legs, dict):
-            raise _fail(source, "legs", "expected a mapping leg -> [primitive, primitive]")
-        for leg in raw_legs:
-            if leg not in config.legs:
-                raise _fail(
-                    source,
-                    f"legs.{leg}",
-                    f"unknown leg{did_you_mean(str(leg), config.legs)}; "
-                    f"legs are {choices(config.legs)}",
-                )
-        missing = [leg for leg in config.legs if leg not in raw_legs]
-        if missing:
+
+def _legs(source: str, raw: Any, config: RobotConfig) -> dict[str, Pair]:
+    """The ``legs:`` section: a primitive pair of the config for each of its legs."""
+    if not isinstance(raw, dict):
+        raise _fail(source, "legs", "expected a mapping leg -> [primitive, primitive]")
+    for leg in raw:
+        if leg not in config.legs:
             raise _fail(
                 source,
-                "legs",
-                f"missing leg(s) {', '.join(missing)}; "
-                f"a searched gait names all {len(config.legs)}",
+                f"legs.{leg}",
+                f"unknown leg{did_you_mean(str(leg), config.legs)}; "
+                f"legs are {choices(config.legs)}",
             )
-        legs = {}
-        for leg in config.legs:
-            pair = raw_legs[leg]
-            if not isinstance(pair, list) or len(pair) != 2:
-                raise _fail(source, f"legs.{leg}", f"expected two primitive names, got {pair!r}")
-            for k, prim in enumerate(pair):
-                try:
-                    config.primitive(leg, str(prim))
-                except ConfigError as exc:
-                    raise _fail(source, f"legs.{leg}[{k}]", str(exc)) from None
-            legs[leg] = (str(pair[0]), str(pair[1]))
-
-    if data.get("steps") is not None:
-        steps = parse_steps(source, data["steps"])
-        if legs is not None:
-            expected = steps_from_pairs(config, legs)
-            if steps != expected:
-                diff = next(
-                    (k, i)
-                    for k in range(max(len(steps), len(expected)))
-                    for i in range(N_SERVOS)
-                    if k >= len(steps) or k >= len(expected) or steps[k][i] != expected[k][i]
-                )
-                raise _fail(
-                    source,
-                    "steps",
-                    f"disagrees with 'legs' (first at step {diff[0]}, servo {diff[1]}); "
-                    "remove one of the two forms or make them match",
-                )
-    elif legs is not None:
-        steps = steps_from_pairs(config, legs)
-    else:
-        raise GaitError(f"{source}: a gait needs 'legs' (primitive pairs) or 'steps' (raw rows)")
-
-    step_delay = None
-    if data.get("step_delay") is not None:
-        step_delay = check_step_delay(
-            _number(source, "step_delay", data["step_delay"]), f"{source}: field 'step_delay'"
+    missing = [leg for leg in config.legs if leg not in raw]
+    if missing:
+        raise _fail(
+            source,
+            "legs",
+            f"missing leg(s) {', '.join(missing)}; a searched gait names all {len(config.legs)}",
         )
+    legs = {}
+    for leg in config.legs:
+        pair = raw[leg]
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise _fail(source, f"legs.{leg}", f"expected two primitive names, got {pair!r}")
+        for k, prim in enumerate(pair):
+            try:
+                config.primitive(leg, str(prim))
+            except ConfigError as exc:
+                raise _fail(source, f"legs.{leg}[{k}]", str(exc)) from None
+        legs[leg] = (str(pair[0]), str(pair[1]))
+    return legs
 
-    reward = data.get("reward")
-    if reward is not None and not isinstance(reward, dict):
-        raise _fail(source, "reward", "expected a mapping {preset, coefficients}")
 
-    velocity = None
-    if data.get("velocity") is not None:
-        v = data["velocity"]
-        if not isinstance(v, dict) or "mean" not in v:
+def _steps(
+    source: str, raw: Any, legs: Mapping[str, Pair] | None, config: RobotConfig
+) -> tuple[Step, ...]:
+    """The steps: the file's ``steps:`` (which must agree with its legs), else the legs'."""
+    if raw is None:
+        if legs is None:
+            raise GaitError(
+                f"{source}: a gait needs 'legs' (primitive pairs) or 'steps' (raw rows)"
+            )
+        return steps_from_pairs(config, legs)
+    steps = parse_steps(source, raw)
+    if legs is not None:
+        expected = steps_from_pairs(config, legs)
+        if steps != expected:
+            diff = next(
+                (k, i)
+                for k in range(max(len(steps), len(expected)))
+                for i in range(N_SERVOS)
+                if k >= len(steps) or k >= len(expected) or steps[k][i] != expected[k][i]
+            )
             raise _fail(
-                source, "velocity", "expected a mapping with 'mean' [x, y, theta] per cycle"
+                source,
+                "steps",
+                f"disagrees with 'legs' (first at step {diff[0]}, servo {diff[1]}); "
+                "remove one of the two forms or make them match",
             )
-        cycles = v.get("cycles", 1)
-        repeats = v.get("repeats", 1)
-        for key, value in (("cycles", cycles), ("repeats", repeats)):
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise _fail(
-                    source, f"velocity.{key}", f"expected a whole number >= 1, got {value!r}"
-                )
-        vdelay = v.get("step_delay")
-        std = None if v.get("std") is None else _triple(source, "velocity.std", v["std"])
-        velocity = Velocity(
-            mean=_triple(source, "velocity.mean", v["mean"]),
-            std=std,
-            cycles=cycles,
-            repeats=repeats,
-            step_delay=None if vdelay is None else _number(source, "velocity.step_delay", vdelay),
-        )
+    return steps
 
-    provenance = data.get("provenance") or {}
-    if not isinstance(provenance, dict):
-        raise _fail(source, "provenance", "expected a mapping")
-    raw_online = data.get("online")
-    estimate = None
-    if online and raw_online is not None:
-        estimate = parse_online(source, raw_online)
-    return Gait(
-        name=name,
-        steps=steps,
-        legs=legs,
-        step_delay=step_delay,
-        reward=reward,
-        velocity=velocity,
-        provenance=provenance,
-        online=estimate,
-        ignored_online=None if online else raw_online,
+
+def _reward(source: str, raw: Any) -> GaitReward:
+    """The ``reward:`` section of a searched gait, as the search wrote it."""
+    if not isinstance(raw, dict):
+        raise _fail(source, "reward", "expected a mapping {preset, coefficients}")
+    preset = raw.get("preset")
+    if preset is not None and not isinstance(preset, str):
+        raise _fail(source, "reward.preset", f"expected text, got {preset!r}")
+    coefficients = raw.get("coefficients")
+    if coefficients is not None:
+        if not isinstance(coefficients, dict):
+            raise _fail(
+                source, "reward.coefficients", f"expected a mapping a..f, got {coefficients!r}"
+            )
+        for key, value in coefficients.items():
+            _number(source, f"reward.coefficients.{key}", value)
+    return cast(GaitReward, raw)  # its two known keys are checked above
+
+
+def _velocity(source: str, raw: Any) -> Velocity:
+    """The ``velocity:`` section: the measured mean (and spread) per cycle."""
+    if not isinstance(raw, dict) or "mean" not in raw:
+        raise _fail(source, "velocity", "expected a mapping with 'mean' [x, y, theta] per cycle")
+    cycles = raw.get("cycles", 1)
+    repeats = raw.get("repeats", 1)
+    for key, value in (("cycles", cycles), ("repeats", repeats)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise _fail(source, f"velocity.{key}", f"expected a whole number >= 1, got {value!r}")
+    delay = raw.get("step_delay")
+    return Velocity(
+        mean=_triple(source, "velocity.mean", raw["mean"]),
+        std=None if raw.get("std") is None else _triple(source, "velocity.std", raw["std"]),
+        cycles=cycles,
+        repeats=repeats,
+        step_delay=None if delay is None else _number(source, "velocity.step_delay", delay),
     )
 
 

@@ -13,14 +13,16 @@ them, bundled as a :class:`~hsagait.rig.Rig`.
 - ``Clock.now()`` is seconds on the rig's time line; ``sleep_until(t)`` returns at ``t``
   (the simulator advances physics to ``t``; hardware sleeps on the monotonic clock).
 
-This module sits below the devices (they implement it) and imports none of them.
+This module sits below the devices (they implement it) and imports none of them; it sits below
+the gait too, whose file steps :func:`check_states` checks like the robot's commands.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from numbers import Real
 from typing import TYPE_CHECKING, Protocol, TypeVar, runtime_checkable
 
 from hsagait.config import N_SERVOS
@@ -74,14 +76,26 @@ class Clock(Protocol):
     def sleep_until(self, t: float) -> None: ...
 
 
-def check_states(states: Sequence[float]) -> list[float]:
-    """Validate a 16-state vector; return it as floats."""
+StateFault = Callable[[int | None, str], Exception]
+
+
+def _rig_fault(servo: int | None, problem: str) -> RigError:
+    return RigError(problem if servo is None else f"servo {servo}: {problem}")
+
+
+def check_states(states: Sequence[float], fault: StateFault = _rig_fault) -> list[float]:
+    """The one check of 16 servo states, a robot command or a gait file's step: 16 numbers in
+    [0, 1], returned as floats. ``fault(servo, problem)`` makes the error (``servo`` None
+    when the count is wrong); by default a RigError ``servo 3: state 1.2 is outside [0, 1]``."""
     if len(states) != N_SERVOS:
-        raise RigError(f"expected {N_SERVOS} servo states, got {len(states)}")
-    out = [float(s) for s in states]
-    for i, s in enumerate(out):
-        if not 0.0 <= s <= 1.0 or math.isnan(s):
-            raise RigError(f"servo {i}: state {s:g} is outside [0, 1]")
+        raise fault(None, f"expected {N_SERVOS} servo states, got {len(states)}")
+    out: list[float] = []
+    for i, state in enumerate(states):
+        if isinstance(state, bool) or not isinstance(state, Real) or math.isnan(state):
+            raise fault(i, f"expected a number, got {state!r}")
+        if not 0.0 <= state <= 1.0:
+            raise fault(i, f"state {state:g} is outside [0, 1]")
+        out.append(float(state))
     return out
 
 

@@ -86,6 +86,14 @@ ROW = [0.5] * 16
         ({**BASE, "steps": [[0.5] * 15]}, r"'steps\[0\]': expected 16 servo states, got 15"),
         ({**BASE, "steps": [ROW, [*ROW[:15], 1.5]]}, r"'steps\[1\]\[15\]': state 1.5 is outside"),
         ({**BASE, "steps": []}, r"'steps': expected a non-empty list"),
+        ({**BASE, "steps": [[*ROW[:3], "x", *ROW[4:]]]}, r"'steps\[0\]\[3\]': expected a number"),
+        ({**BASE, "steps": ["row"]}, r"'steps\[0\]': expected 16 servo states, got 'row'"),
+        ({**BASE, "steps": [ROW], "reward": [1]}, r"'reward': expected a mapping \{preset"),
+        ({**BASE, "steps": [ROW], "reward": {"preset": 3}}, r"'reward.preset': expected text"),
+        (
+            {**BASE, "steps": [ROW], "reward": {"coefficients": {"a": "1"}}},
+            r"'reward.coefficients.a': expected a number, got '1'",
+        ),
         (
             {**BASE, "steps": [ROW], "step_delay": 0},
             r"'step_delay': value 0 s is outside \[0.005, 10\]",

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from hsagait.errors import RigError
@@ -30,6 +31,9 @@ def test_check_states():
         check_states([0.5] * 15)
     with pytest.raises(RigError, match=r"servo 3: state 1.2 is outside \[0, 1\]"):
         check_states([0.5] * 3 + [1.2] + [0.5] * 12)
+    with pytest.raises(RigError, match=r"servo 2: expected a number, got nan"):
+        check_states([0.5] * 2 + [math.nan] + [0.5] * 13)
+    assert check_states(np.full(16, 0.25, dtype=np.float32)) == [0.25] * 16
 
 
 def test_wall_clock_sleeps_until_deadline():
@@ -37,3 +41,8 @@ def test_wall_clock_sleeps_until_deadline():
     t = clock.now() + 0.02
     clock.sleep_until(t)
     assert clock.now() >= t
+
+
+def test_wrap_angle_wraps_arrays_like_floats():
+    angles = np.array([3.5, -3.5, 7.0, math.pi, -math.pi])
+    assert wrap_angle(angles).tolist() == [wrap_angle(float(a)) for a in angles]
