@@ -25,7 +25,7 @@ from hsagait.trace.session import Observer, RowObserver, TraceResult
 
 
 class Controller(Choice):
-    """The closed-loop controllers, by the name ``--controller`` takes."""
+    """The closed-loop controllers, by the name the ``controller`` setting takes."""
 
     PREDICTIVE = "predictive"
     THRESHOLD = "threshold"

@@ -39,7 +39,7 @@ from hsagait.trace.session import Observer, RowObserver, TraceResult, TraceSessi
 
 
 class Plan(Choice):
-    """The open-loop plans (``--plan``): see :func:`plan_open_loop`."""
+    """The open-loop plans (the ``plan`` setting): see :func:`plan_open_loop`."""
 
     PRIMARY = "primary"
     MODEL = "model"

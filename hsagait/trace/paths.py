@@ -25,7 +25,7 @@ DEFAULT_LETTER_HEIGHT = 0.30  # m: the paper's closed-loop N
 
 
 class Placement(Choice):
-    """Where a path goes in the table frame (``--place``; :func:`place`)."""
+    """Where a path goes in the table frame (the ``placement`` setting; :func:`place`)."""
 
     CENTER = "center"
     ROBOT = "robot"

@@ -56,7 +56,7 @@ JPEG_QUALITY = 95
 
 
 class TagRole(Choice):
-    """The two tags the camera sees (``--cover-tag``, :meth:`VirtualRobot.cover`)."""
+    """The two tags the camera sees (the ``cover_tag`` fault, :meth:`VirtualRobot.cover`)."""
 
     ROBOT = "robot"
     ORIGIN = "origin"
