@@ -69,8 +69,8 @@ def did_you_mean(value: str, allowed: Iterable[str]) -> str:
 
 
 class Choice(str, Enum):
-    """One of a closed set of names the user picks from (a trace's controller, its
-    placement, ...). A member is its name as a ``str``: the same on the command line, in files and in
+    """One of a closed set of names the user picks from (a trace's controller, its placement,
+    ...). A member is its name as a ``str``: the same on the command line, in files and in
     messages (``str()`` and f-strings give the name, on every Python)."""
 
     def __str__(self) -> str:

@@ -9,7 +9,7 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import typer
 
@@ -90,46 +90,20 @@ def virtual(
     Point a config at it (--write-config) and run doctor, servo, calibrate, play, search,
     refine, measure and trace as on the real robot.
     """
-    from hsagait.virtual import (
-        Faults,
-        VirtualRobot,
-        describe_wiring,
-        load_wiring,
-        parse_channel_pair,
-        parse_servo,
-    )
-    from hsagait.virtual.robot import write_client_config
+    from hsagait.virtual import VirtualRobot, load_wiring, parse_faults
 
-    faults = Faults(
-        reverse=tuple(parse_servo(s, "reverse") for s in reverse),
-        swap=tuple(parse_channel_pair(s, "swap") for s in swap),
-        dead=tuple(parse_servo(s, "dead") for s in dead),
-        unplug_after=unplug_after,
-        unplug_for=unplug_for,
-        drop_frames=drop_frames,
-        frame_delay=frame_delay,
-        cover_tag=cover_tag,
-        oscillator_hz=oscillator,
-        seed=seed or 0,
-    )
-    faults.check()
+    faults = parse_faults(
+        reverse=reverse, swap=swap, dead=dead, unplug_after=unplug_after, unplug_for=unplug_for,
+        drop_frames=drop_frames, frame_delay=frame_delay, cover_tag=cover_tag,
+        oscillator_hz=oscillator, seed=seed or 0,
+    )  # fmt: skip
     if duration is not None and not 0 < duration <= 7 * 86400:
         raise RigError(f"--duration: value {duration:g} is outside (0, 604800] s")
     config = common.resolve_config(ctx, seed=seed)
     the_wiring = load_wiring(wiring)
     user = find_user_config(common.state(ctx).config_path)
     base = read_config_file(user) if user is not None else {}
-
-    held: list[Event] | None = []  # events of the start-up, shown after the header
-
-    def show(event: Event) -> None:
-        if quiet and event.kind == "servos":
-            return
-        if held is not None:
-            held.append(event)
-            return
-        common.console.print(f"[{event.t:7.2f} s] {event.text}", markup=False, soft_wrap=True)
-
+    events = _EventLines(quiet)
     robot = VirtualRobot(
         config,
         wiring=the_wiring,
@@ -137,79 +111,86 @@ def virtual(
         link=link,
         log_dir=log_dir,
         camera_port=camera_port,
-        on_event=show,
+        on_event=events.show,
         board=board,
     )
     with robot:
-        cam = robot.camera_model()
-        say = common.console.print
-        say(
-            f"virtual HSABot running: simulated robot seed {config.sim.seed}, paced to wall time",
-            markup=False,
-        )
-        say(f"  serial port  {robot.link}  (-> {robot.port})", markup=False, soft_wrap=True)
-        say(
-            f"  camera       {robot.camera_url}  ({cam['width']}x{cam['height']} at "
-            f"{cam['fps']:g} fps)",
-            markup=False,
-            soft_wrap=True,
-        )
-        say(f"  servo logs   {robot.log_dir}", markup=False, soft_wrap=True)
-        source = "the packaged HSABot" if wiring is None else str(wiring)
-        say(f"  wiring       {source}", markup=False, soft_wrap=True)
-        for line in describe_wiring(robot.wiring):
-            say(f"    {line}", markup=False)
-        for line in _fault_lines(faults):
-            say(f"  fault        {line}", markup=False)
-        data = robot.client_config(base)
-        if write_config is not None:
-            kept = write_client_config(write_config, data)
-            previous = common.kept_note(kept)
-            say(
-                f"  config       wrote {write_config}{previous}: hsagait -c {write_config} doctor",
-                markup=False,
-                soft_wrap=True,
-            )
-        else:
-            say(
-                f"  config       robot: hsabot, serial.port: {robot.link}, camera.device: "
-                f"{robot.camera_url} and the camera's intrinsics (--write-config FILE writes "
-                f"them)",
-                markup=False,
-                soft_wrap=True,
-            )
-        say(f"Ctrl-C stops. {COMMANDS}", markup=False, soft_wrap=True)
-        early, held = held, None
-        for event in early or []:
-            show(event)
+        _print_robot(robot, config.sim.seed, wiring, faults)
+        _print_config(robot, base, write_config)
+        _say(f"Ctrl-C stops. {COMMANDS}")
+        events.release()
         try:
             _serve(robot, duration)
         except KeyboardInterrupt:
-            say("stopping", markup=False)
+            _say("stopping")
         status = robot.status_text()
-    say(f"stopped: {status}", markup=False, soft_wrap=True)
-    logs = ", ".join(str(p) for p in robot.logs)
-    say(f"servo logs kept: {logs}", markup=False, soft_wrap=True)
+    _say(f"stopped: {status}")
+    _say(f"servo logs kept: {', '.join(str(p) for p in robot.logs)}")
     if robot.error is not None:
         raise robot.error
 
 
-def _fault_lines(faults: Faults) -> list[str]:
-    out = []
-    if faults.unplug_after is not None:
-        out.append(
-            f"USB cable comes loose {faults.unplug_after:g} s after the first move, for "
-            f"{faults.unplug_for:g} s"
+def _say(line: str) -> None:
+    common.console.print(line, markup=False, soft_wrap=True)
+
+
+class _EventLines:
+    """Prints the robot's events as they come (servo reports unless ``quiet``), those of the
+    start-up held back until :meth:`release` (after the header)."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.held: list[Event] | None = []
+
+    def show(self, event: Event) -> None:
+        if self.quiet and event.kind == "servos":
+            return
+        if self.held is not None:
+            self.held.append(event)
+            return
+        _say(f"[{event.t:7.2f} s] {event.text}")
+
+    def release(self) -> None:
+        early, self.held = self.held, None
+        for event in early or []:
+            self.show(event)
+
+
+def _print_robot(robot: VirtualRobot, seed: int, wiring: Path | None, faults: Faults) -> None:
+    """The header: where the port, the camera and the logs are, the wiring and the faults."""
+    from hsagait.virtual import describe_wiring
+
+    cam = robot.camera_model()
+    say = common.console.print
+    say(f"virtual HSABot running: simulated robot seed {seed}, paced to wall time", markup=False)
+    _say(f"  serial port  {robot.link}  (-> {robot.port})")
+    _say(
+        f"  camera       {robot.camera_url}  ({cam['width']}x{cam['height']} at {cam['fps']:g} fps)"
+    )
+    _say(f"  servo logs   {robot.log_dir}")
+    _say(f"  wiring       {'the packaged HSABot' if wiring is None else wiring}")
+    for line in describe_wiring(robot.wiring):
+        say(f"    {line}", markup=False)
+    for line in faults.lines():
+        say(f"  fault        {line}", markup=False)
+
+
+def _print_config(robot: VirtualRobot, base: dict[str, Any], write_config: Path | None) -> None:
+    """Write the client config (``--write-config``) and say so, or say what it would hold."""
+    from hsagait.virtual.robot import write_client_config
+
+    data = robot.client_config(base)
+    if write_config is None:
+        _say(
+            f"  config       robot: hsabot, serial.port: {robot.link}, camera.device: "
+            f"{robot.camera_url} and the camera's intrinsics (--write-config FILE writes them)"
         )
-    if faults.drop_frames:
-        out.append(f"{100 * faults.drop_frames:g} % of camera frames dropped")
-    if faults.frame_delay:
-        out.append(f"camera frames {1000 * faults.frame_delay:g} ms late")
-    if faults.cover_tag:
-        out.append(f"{faults.cover_tag} tag covered")
-    if faults.oscillator_hz:
-        out.append(f"PCA9685 oscillator runs at {faults.oscillator_hz} Hz")
-    return out
+        return
+    kept = write_client_config(write_config, data)
+    _say(
+        f"  config       wrote {write_config}{common.kept_note(kept)}: "
+        f"hsagait -c {write_config} doctor"
+    )
 
 
 def _serve(robot: VirtualRobot, duration: float | None) -> None:

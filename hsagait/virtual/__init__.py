@@ -17,6 +17,7 @@ from hsagait.virtual.robot import (
     VirtualRobot,
     default_link,
     describe_wiring,
+    parse_faults,
     runtime_dir,
 )
 from hsagait.virtual.wiring import (
@@ -39,6 +40,7 @@ __all__ = [
     "describe_wiring",
     "load_wiring",
     "parse_channel_pair",
+    "parse_faults",
     "parse_servo",
     "runtime_dir",
 ]

@@ -33,7 +33,7 @@ import os
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -46,7 +46,13 @@ from hsagait.fileio import atomic_write_text, check_folder, dump_yaml, keep_prev
 from hsagait.interfaces import Pose
 from hsagait.virtual.board import OutputChange, ServoBoard, cached_binary
 from hsagait.virtual.stream import FrameSlot, MjpegServer
-from hsagait.virtual.wiring import Wiring, default_wiring, servo_name
+from hsagait.virtual.wiring import (
+    Wiring,
+    default_wiring,
+    parse_channel_pair,
+    parse_servo,
+    servo_name,
+)
 
 DEFAULT_CAMERA_PORT = 8765
 PHYSICS_INTERVAL = 0.005  # s between physics updates (the world follows the wall clock)
@@ -144,6 +150,55 @@ class Faults:
                     f"channel once",
                     fields=("swap",),
                 )
+
+    def lines(self) -> list[str]:
+        """One line per camera, cable or oscillator fault (the wiring's are the wiring's)."""
+        out = []
+        if self.unplug_after is not None:
+            out.append(
+                f"USB cable comes loose {self.unplug_after:g} s after the first move, for "
+                f"{self.unplug_for:g} s"
+            )
+        if self.drop_frames:
+            out.append(f"{100 * self.drop_frames:g} % of camera frames dropped")
+        if self.frame_delay:
+            out.append(f"camera frames {1000 * self.frame_delay:g} ms late")
+        if self.cover_tag:
+            out.append(f"{self.cover_tag} tag covered")
+        if self.oscillator_hz:
+            out.append(f"PCA9685 oscillator runs at {self.oscillator_hz} Hz")
+        return out
+
+
+def parse_faults(
+    *,
+    reverse: Sequence[str] = (),
+    swap: Sequence[str] = (),
+    dead: Sequence[str] = (),
+    unplug_after: float | None = None,
+    unplug_for: float = 2.0,
+    drop_frames: float = 0.0,
+    frame_delay: float = 0.0,
+    cover_tag: str | None = None,
+    oscillator_hz: int | None = None,
+    seed: int = 0,
+) -> Faults:
+    """The faults as the user gives them (servos as 0-15 or A0-D3, channel pairs as C1,C2),
+    checked; errors name each setting as ``{field}``."""
+    faults = Faults(
+        reverse=tuple(parse_servo(s, "reverse") for s in reverse),
+        swap=tuple(parse_channel_pair(s, "swap") for s in swap),
+        dead=tuple(parse_servo(s, "dead") for s in dead),
+        unplug_after=unplug_after,
+        unplug_for=unplug_for,
+        drop_frames=drop_frames,
+        frame_delay=frame_delay,
+        cover_tag=cover_tag,
+        oscillator_hz=oscillator_hz,
+        seed=seed,
+    )
+    faults.check()
+    return faults
 
 
 @dataclass(frozen=True)
