@@ -239,3 +239,17 @@ def describe_jobs(jobs: Sequence[Job]) -> list[str]:
         )
         out.append(f"{job.name}: {what}; drifted: {job.drift.summary()}")
     return out
+
+
+def describe_left(maintenance: Maintenance, min_cycles: int) -> list[str]:
+    """One line per kind of gait maintenance leaves as it is: those within their measured
+    band, those it cannot judge (fewer than ``min_cycles`` online cycles, or no velocity)."""
+    out = []
+    if maintenance.steady:
+        out.append(f"within their measured band: {', '.join(maintenance.steady)}")
+    if maintenance.unjudged:
+        out.append(
+            f"too few online cycles (< {min_cycles}) or no measured velocity: "
+            + ", ".join(maintenance.unjudged)
+        )
+    return out

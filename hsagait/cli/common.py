@@ -16,7 +16,7 @@ from rich.console import Console
 
 from hsagait.adapt import Saved, drift_line, saved_line
 from hsagait.config import RobotConfig, find_user_config, load_config
-from hsagait.errors import HsagaitError
+from hsagait.errors import HsagaitError, RigError
 from hsagait.factory import make_rig, rig_identity
 from hsagait.rig import Rig
 from hsagait.workspace import Prompt, WorkspacePause
@@ -174,6 +174,15 @@ def open_rig(ctx: typer.Context, config: RobotConfig) -> Rig:
     """Build the rig, saying which robot it is when nothing chose one (the packaged default)."""
     note_default_robot(ctx, config)
     return make_rig(config)
+
+
+def age_rig(rig: Rig, hours: float | None) -> None:
+    """``--age``: wear the simulated robot by ``hours`` of walking first (None: not asked)."""
+    if hours is None:
+        return
+    if rig.sim is None:
+        raise RigError("--age: only the simulated robot can be aged; drop --age on hardware")
+    rig.sim.age(hours)
 
 
 def note_default_robot(ctx: typer.Context, config: RobotConfig) -> None:

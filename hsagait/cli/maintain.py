@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import typer
@@ -19,13 +20,14 @@ from hsagait.cli.search_options import (
     SETTLE_OPTION,
 )
 from hsagait.cli.search_view import SearchProgress, progress_parts
-from hsagait.errors import RigError
 from hsagait.maintain import (
     MEASURE_CYCLES,
     MEASURE_REPEATS,
     Job,
     Maintained,
+    Maintenance,
     describe_jobs,
+    describe_left,
     plan_maintenance,
     run_maintenance,
 )
@@ -89,21 +91,33 @@ def maintain_cmd(
         budget=budget,
     )
     maintenance = plan_maintenance(folder, config, settings, logs_dir=logs_dir)
+    _print_plan(maintenance, folder, config.adapt.min_cycles)
+    if maintenance.jobs and not check:
+        started = time.monotonic()
+        with contextlib.ExitStack() as stack:
+            shown = _Progress(stack)
+            stack.enter_context(lock_outputs(maintenance.plans))
+            rig = stack.enter_context(common.open_rig(ctx, config))
+            common.age_rig(rig, age)
+            done = run_maintenance(
+                rig, maintenance, settings, prompt=shown.prompt, on_job=shown.on_job,
+                observer=shown.observer, on_done=shown.on_done,
+            )  # fmt: skip
+        common.console.print(_summary(done, folder))
+        common.console.print(f"total time {time.monotonic() - started:.1f} s")
+    if maintenance.problems:
+        raise typer.Exit(1)
+
+
+def _print_plan(maintenance: Maintenance, folder: Path, min_cycles: int) -> None:
+    """The files that could not be read, the drifted gaits and what will be done with each,
+    and the gaits left as they are."""
     for problem in maintenance.problems:
         common.err_console.print(f"error: {common.message(problem)}", markup=False, soft_wrap=True)
-    others = []
-    if maintenance.steady:
-        others.append(f"within their measured band: {', '.join(maintenance.steady)}")
-    if maintenance.unjudged:
-        others.append(
-            f"too few online cycles (< {config.adapt.min_cycles}) or no measured velocity: "
-            + ", ".join(maintenance.unjudged)
-        )
+    others = describe_left(maintenance, min_cycles)
     if not maintenance.jobs:
         rest = f" ({'; '.join(others)})" if others else ""
         common.console.print(f"no gait in {folder} has drifted{rest}", markup=False, soft_wrap=True)
-        if maintenance.problems:
-            raise typer.Exit(1)
         return
     common.console.print(
         f"{len(maintenance.jobs)} drifted gait(s) in {folder}:", markup=False, soft_wrap=True
@@ -112,63 +126,56 @@ def maintain_cmd(
         common.console.print(f"  {line}", markup=False, soft_wrap=True)
     for line in others:
         common.console.print(f"  left as they are: {line}", markup=False, soft_wrap=True)
-    if check:
-        if maintenance.problems:
-            raise typer.Exit(1)
-        return
 
-    started = time.monotonic()
-    progress: dict[str, SearchProgress] = {}
-    with contextlib.ExitStack() as stack:
 
-        def on_job(job: Job) -> None:
-            common.console.print(describe_jobs([job])[0], style="bold", markup=False)
+class _Progress:
+    """What the jobs show as they run: a heading per job, a search's progress line (entered
+    on ``stack``, closed when the job is done), the outcome, and the workspace pauses."""
 
-        def observer(job: Job) -> SearchObserver | None:
-            if job.plan is None:
-                return None
-            shown = SearchProgress(job.name, job.plan.total, progress_parts(job.plan))
-            progress["now"] = stack.enter_context(shown)
-            return shown.observe
+    def __init__(self, stack: contextlib.ExitStack) -> None:
+        self.stack = stack
+        self.now: SearchProgress | None = None
 
-        def on_done(done: Maintained) -> None:
-            shown = progress.pop("now", None)
-            if shown is not None:
-                shown.__exit__(None, None, None)
-            kept = common.kept_note(done.backup)
-            what = "re-learned"
-            if done.kept and done.outcome is not None and done.outcome.kept is not None:
-                what = (
-                    "the refined gait scored worse than the old one "
-                    f"({done.outcome.kept.compared.basis}; kept as "
-                    f"{done.outcome.kept.candidate}); the old one re-measured"
-                )
-            common.console.print(
-                f"{done.job.name}: {what}, {_change(done)} along its axis against the "
-                f"velocity it drifted from{kept}",
-                markup=False,
-                soft_wrap=True,
-            )
+    def on_job(self, job: Job) -> None:
+        common.console.print(describe_jobs([job])[0], style="bold", markup=False)
 
-        def prompt(pause: WorkspacePause) -> None:
-            shown = progress.get("now")
-            if shown is not None:
-                shown.prompt(pause)
-            else:
-                common.workspace_prompt("maintain")(pause)
+    def observer(self, job: Job) -> SearchObserver | None:
+        if job.plan is None:
+            return None
+        shown = SearchProgress(job.name, job.plan.total, progress_parts(job.plan))
+        self.now = self.stack.enter_context(shown)
+        return shown.observe
 
-        stack.enter_context(lock_outputs(maintenance.plans))
-        rig = stack.enter_context(common.open_rig(ctx, config))
-        if age is not None:
-            if rig.sim is None:
-                raise RigError(
-                    "--age: only the simulated robot can be aged; drop --age on hardware"
-                )
-            rig.sim.age(age)
-        done = run_maintenance(
-            rig, maintenance, settings, prompt=prompt, on_job=on_job, observer=observer,
-            on_done=on_done,
-        )  # fmt: skip
+    def on_done(self, done: Maintained) -> None:
+        shown, self.now = self.now, None
+        if shown is not None:
+            shown.__exit__(None, None, None)
+        common.console.print(_done_line(done), markup=False, soft_wrap=True)
+
+    def prompt(self, pause: WorkspacePause) -> None:
+        if self.now is not None:
+            self.now.prompt(pause)
+        else:
+            common.workspace_prompt("maintain")(pause)
+
+
+def _done_line(done: Maintained) -> str:
+    """What became of one drifted gait, and how its re-measured velocity changed."""
+    what = "re-learned"
+    if done.kept and done.outcome is not None and done.outcome.kept is not None:
+        what = (
+            "the refined gait scored worse than the old one "
+            f"({done.outcome.kept.compared.basis}; kept as "
+            f"{done.outcome.kept.candidate}); the old one re-measured"
+        )
+    return (
+        f"{done.job.name}: {what}, {_change(done)} along its axis against the "
+        f"velocity it drifted from{common.kept_note(done.backup)}"
+    )
+
+
+def _summary(done: Sequence[Maintained], folder: Path) -> Table:
+    """The table of what maintenance did, a row per drifted gait."""
     table = Table(title=f"maintained in {folder}")
     for column in ("gait", "drifted (online)", "re-measured change", "done"):
         table.add_column(column)
@@ -182,10 +189,7 @@ def maintain_cmd(
             if d.kept
             else ("refined" if d.outcome is not None else "re-measured"),
         )
-    common.console.print(table)
-    common.console.print(f"total time {time.monotonic() - started:.1f} s")
-    if maintenance.problems:
-        raise typer.Exit(1)
+    return table
 
 
 def register(app: typer.Typer) -> None:

@@ -11,9 +11,8 @@ import typer
 
 from hsagait.cli import common
 from hsagait.config import RobotConfig
-from hsagait.errors import RigError, TraceError
+from hsagait.errors import TraceError
 from hsagait.fileio import check_output_path
-from hsagait.rig import Rig
 from hsagait.trace import TraceInterrupted, TraceResult, TraceStopped, load_library
 from hsagait.trace.controllers import CONTROLLERS, PAPER, PREDICTIVE, check_path_for, trace
 from hsagait.trace.library import GAIT_NAMES, GaitLibrary, MissingGait
@@ -122,14 +121,6 @@ def _check_outputs(log_path: Path, plot_path: Path) -> None:
     common.note_created(check_plot_path(plot_path))
 
 
-def _age(rig: Rig, hours: float | None) -> None:
-    if hours is None:
-        return
-    if rig.sim is None:
-        raise RigError("--age: only the simulated robot can be aged; drop --age on hardware")
-    rig.sim.age(hours)
-
-
 def _library(
     gaits: Path,
     config: RobotConfig,
@@ -188,7 +179,7 @@ def _run(
         common.view_session(o.view, config, f"trace {label}") as shown,
         common.open_rig(ctx, config) as base,
     ):
-        _age(base, o.age)
+        common.age_rig(base, o.age)
         rig = common.viewed(base, shown)
         if placement == "robot":
             here = rig.poses.pose()
@@ -457,7 +448,7 @@ def goto_cmd(
         common.view_session(view, config, "goto") as shown,
         common.open_rig(ctx, config) as base,
     ):
-        _age(base, age)
+        common.age_rig(base, age)
         rig = common.viewed(base, shown)
         navigator = Navigator(
             rig,
