@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import functools
+import inspect
 import math
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import typer
 
@@ -13,11 +17,12 @@ from hsagait.cli import common
 from hsagait.config import RobotConfig
 from hsagait.errors import TraceError
 from hsagait.fileio import check_output_path
+from hsagait.rig import Rig
 from hsagait.trace import TraceInterrupted, TraceResult, TraceStopped, load_library
 from hsagait.trace.controllers import CONTROLLERS, PAPER, PREDICTIVE, check_path_for, trace
 from hsagait.trace.library import GAIT_NAMES, GaitLibrary, MissingGait
 from hsagait.trace.navigate import Navigator, check_target
-from hsagait.trace.openloop import PRIMARY_GAITS, check_plan, require_velocities, trace_open_loop
+from hsagait.trace.openloop import check_plan, open_loop_gaits, require_velocities, trace_open_loop
 from hsagait.trace.paths import (
     DEFAULT_LETTER_HEIGHT,
     Polyline,
@@ -32,8 +37,12 @@ from hsagait.trace.paths import (
 )
 from hsagait.trace.plots import check_plot_path, plot_trace
 from hsagait.trace.scheduler import check_trace_settings
+from hsagait.trace.session import Observer
 from hsagait.trace.shapes import DEFAULT_RADIUS, SHAPES
 from hsagait.trace.shapes import shape as built_in_shape
+
+if TYPE_CHECKING:
+    from hsagait.view import View
 
 trace_app = typer.Typer(
     help="Trace a letter, a smooth shape or a polyline with the six-gait library (closed loop "
@@ -112,15 +121,6 @@ class _Options:
     ignore_online: bool = False
 
 
-def _check_outputs(log_path: Path, plot_path: Path) -> None:
-    """Before the robot moves: the pose log and the plot can be written (missing folders are
-    made, and said)."""
-    common.note_created(
-        check_output_path(log_path, f"{{log}} {log_path}", TraceError, fields=("log",))
-    )
-    common.note_created(check_plot_path(plot_path))
-
-
 def _library(
     gaits: Path,
     config: RobotConfig,
@@ -155,7 +155,7 @@ def _run(
     check_plan(o.plan, o.open_loop)
     plan = o.plan or "primary"
     config = common.resolve_config(ctx, robot=o.robot, seed=o.seed, realtime=o.realtime)
-    needed = PRIMARY_GAITS if o.open_loop and plan in ("primary", "aimed") else GAIT_NAMES
+    needed = open_loop_gaits(plan) if o.open_loop else GAIT_NAMES
     library = _library(o.gaits, config, needed, o.ignore_online)
     if o.open_loop:
         require_velocities(library, needed)
@@ -167,20 +167,11 @@ def _run(
             config.workspace,
             o.tolerance if o.tolerance is not None else config.trace.tolerance,
         )
-    stem = f"trace-{label}{'-open' if o.open_loop else ''}"
-    log_path = o.log if o.log is not None else Path(f"{stem}.csv")
-    plot_path = o.plot if o.plot is not None else Path(f"{stem}.png")
-    _check_outputs(log_path, plot_path)
+    log_path, plot_path = _outputs(o.log, o.plot, f"trace-{label}{'-open' if o.open_loop else ''}")
     if placement != "robot":
         path = place(shape, placement, config.workspace)
         check_in_workspace(path, config.workspace, label)
-    say = common.err_console.print if common.state(ctx).verbose else None
-    with (
-        common.view_session(o.view, config, f"trace {label}") as shown,
-        common.open_rig(ctx, config) as base,
-    ):
-        common.age_rig(base, o.age)
-        rig = common.viewed(base, shown)
+    with _rig(ctx, config, o.view, f"trace {label}", o.age) as (rig, shown):
         if placement == "robot":
             here = rig.poses.pose()
             path = place(shape, "robot", config.workspace, (here.x, here.y))
@@ -193,42 +184,67 @@ def _run(
         common.err_console.print(
             f"tracing {label}: {len(path)} points, {path_length(path):.3f} m, {mode} on {rig.label}"
         )
-        try:
+        with _reporting_stops(label, plot_path, config):
             if o.open_loop:
                 result = trace_open_loop(
-                    rig,
-                    path,
-                    library,
-                    plan=plan,
-                    tolerance=o.tolerance,
-                    check_every=o.check_every,
-                    log_path=log_path,
-                    observer=say,
+                    rig, path, library, plan=plan, tolerance=o.tolerance,
+                    check_every=o.check_every, log_path=log_path, observer=_observer(ctx),
                     on_row=on_row,
-                )
+                )  # fmt: skip
             else:
                 result = trace(
-                    rig,
-                    path,
-                    library,
-                    controller=o.controller,
-                    tolerance=o.tolerance,
-                    check_every=o.check_every,
-                    log_path=log_path,
-                    observer=say,
+                    rig, path, library, controller=o.controller, tolerance=o.tolerance,
+                    check_every=o.check_every, log_path=log_path, observer=_observer(ctx),
                     on_row=on_row,
-                )
-        except TraceStopped as stop:
-            # The stop reason goes out once, as the app's `error:` line (exit 1).
-            _report(stop.result, label, plot_path, config)
-            raise
-        except TraceInterrupted as interrupt:
-            # One line saying what was kept; the app then reports the interrupt (exit 130).
-            _report_interrupt(interrupt.result, label, plot_path, config)
-            raise
+                )  # fmt: skip
     _report(result, label, plot_path, config)
     if common.report_online(result.online):
         raise typer.Exit(1)
+
+
+def _outputs(log: Path | None, plot: Path | None, stem: str) -> tuple[Path, Path]:
+    """The pose log and the plot (default: STEM.csv, STEM.png), checked before the robot
+    moves: both can be written (missing folders are made, and said)."""
+    log_path = log if log is not None else Path(f"{stem}.csv")
+    plot_path = plot if plot is not None else Path(f"{stem}.png")
+    common.note_created(
+        check_output_path(log_path, f"{{log}} {log_path}", TraceError, fields=("log",))
+    )
+    common.note_created(check_plot_path(plot_path))
+    return log_path, plot_path
+
+
+@contextmanager
+def _rig(
+    ctx: typer.Context, config: RobotConfig, view: str | None, what: str, age: float | None
+) -> Iterator[tuple[Rig, View | None]]:
+    """The rig (aged first if asked), shown in the live view if there is one."""
+    with (
+        common.view_session(view, config, what) as shown,
+        common.open_rig(ctx, config) as base,
+    ):
+        common.age_rig(base, age)
+        yield common.viewed(base, shown), shown
+
+
+@contextmanager
+def _reporting_stops(label: str, plot_path: Path, config: RobotConfig) -> Iterator[None]:
+    """A run stopped for safety or interrupted says what it kept, then goes on stopping."""
+    try:
+        yield
+    except TraceStopped as stop:
+        # The stop reason goes out once, as the app's `error:` line (exit 1).
+        _report(stop.result, label, plot_path, config)
+        raise
+    except TraceInterrupted as interrupt:
+        # One line saying what was kept; the app then reports the interrupt (exit 130).
+        _report_interrupt(interrupt.result, label, plot_path, config)
+        raise
+
+
+def _observer(ctx: typer.Context) -> Observer | None:
+    """Where a trace tells what it does: stderr with --verbose, nowhere otherwise."""
+    return common.err_console.print if common.state(ctx).verbose else None
 
 
 def _plot(result: TraceResult, label: str, plot_path: Path, config: RobotConfig) -> Path | None:
@@ -258,14 +274,19 @@ def _report(result: TraceResult, label: str, plot_path: Path, config: RobotConfi
     plot_backup = _plot(result, label, plot_path, config) if result.log.rows else None
     for line in result.summary.lines(with_stop=False):
         common.console.print(line)
+    _print_files(result, plot_path if result.log.rows else None, plot_backup)
+    if result.summary.stopped:
+        common.report_online(result.online)  # the stop is the error; the estimates were kept
+
+
+def _print_files(result: TraceResult, plot_path: Path | None, plot_backup: Path | None) -> None:
+    """Where the pose log and the plot went (and their previous versions)."""
     if result.log_path is not None:
         common.console.print(
             f"pose log: {result.log_path}{_kept(result.log_backup)}", markup=False, soft_wrap=True
         )
-    if result.log.rows:
+    if plot_path is not None:
         common.console.print(f"plot: {plot_path}{_kept(plot_backup)}", markup=False, soft_wrap=True)
-    if result.summary.stopped:
-        common.report_online(result.online)  # the stop is the error; the estimates were kept
 
 
 def _report_interrupt(
@@ -289,42 +310,6 @@ def _report_interrupt(
 
 
 def _options(
-    open_loop: bool,
-    plan: str | None,
-    gaits: Path,
-    log: Path | None,
-    plot: Path | None,
-    tolerance: tuple[float, float, float] | None,
-    check_every: int | None,
-    controller: str,
-    paper_rule: bool,
-    age: float | None,
-    robot: str | None,
-    seed: int | None,
-    realtime: bool | None,
-    view: str | None,
-    ignore_online: bool = False,
-) -> _Options:
-    if paper_rule and controller not in (PREDICTIVE, PAPER):
-        raise TraceError(
-            f"--paper-rule is --controller paper; it cannot go with --controller {controller}"
-        )
-    return _Options(
-        open_loop, plan, gaits, log, plot, tolerance, check_every,
-        PAPER if paper_rule else controller, age, robot, seed, realtime, view, ignore_online,
-    )  # fmt: skip
-
-
-@trace_app.command("letter")
-def letter_cmd(
-    ctx: typer.Context,
-    name: str = typer.Argument(
-        ..., help=f"Letter to trace: {', '.join(known_letters())} (case does not matter)."
-    ),
-    size: float = typer.Option(
-        DEFAULT_LETTER_HEIGHT, "--size", help="Letter height in metres (the N is 0.75 as wide)."
-    ),
-    placement: str = _place_option("center"),
     open_loop: bool = OPEN_LOOP_OPTION,
     plan: str | None = PLAN_OPTION,
     gaits: Path = GAITS_OPTION,
@@ -340,21 +325,68 @@ def letter_cmd(
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
+) -> _Options:
+    """The options every trace command shares (its parameters are those options)."""
+    if paper_rule and controller not in (PREDICTIVE, PAPER):
+        raise TraceError(
+            f"--paper-rule is --controller paper; it cannot go with --controller {controller}"
+        )
+    return _Options(
+        open_loop, plan, gaits, log, plot, tolerance, check_every,
+        PAPER if paper_rule else controller, age, robot, seed, realtime, view, ignore_online,
+    )  # fmt: skip
+
+
+def _with_options(command: Callable[..., None]) -> Callable[..., None]:
+    """``command(..., o=_Options)`` as a Typer command: its own parameters (but ``o``), then
+    the options of :func:`_options`, which become the ``o`` it is called with."""
+    own = inspect.signature(command)
+    shared = inspect.signature(_options)
+
+    @functools.wraps(command)
+    def run(**given: Any) -> None:
+        o = _options(**{name: given.pop(name) for name in shared.parameters})
+        command(**given, o=o)
+
+    parameters = [p for p in own.parameters.values() if p.name != "o"]
+    # Typer reads the command's parameters from its signature and annotations.
+    run.__signature__ = own.replace(  # type: ignore[attr-defined]
+        parameters=[*parameters, *shared.parameters.values()]
+    )
+    annotations = {k: v for k, v in command.__annotations__.items() if k != "o"}
+    run.__annotations__ = annotations | {
+        k: v for k, v in _options.__annotations__.items() if k != "return"
+    }
+    return run
+
+
+@trace_app.command("letter")
+@_with_options
+def letter_cmd(
+    ctx: typer.Context,
+    name: str = typer.Argument(
+        ..., help=f"Letter to trace: {', '.join(known_letters())} (case does not matter)."
+    ),
+    size: float = typer.Option(
+        DEFAULT_LETTER_HEIGHT, "--size", help="Letter height in metres (the N is 0.75 as wide)."
+    ),
+    placement: str = _place_option("center"),
+    *,
+    o: _Options,
 ) -> None:
     """Trace a letter (default: centred in the cage)."""
-    opts = _options(open_loop, plan, gaits, log, plot, tolerance, check_every, controller,
-                    paper_rule, age, robot, seed, realtime, view, ignore_online)  # fmt: skip
     _run(
         ctx,
         label=name.strip().upper(),
         shape=letter(name, size),
         placement=placement,
-        o=opts,
+        o=o,
         letter_size=(name, size),
     )
 
 
 @trace_app.command("shape")
+@_with_options
 def shape_cmd(
     ctx: typer.Context,
     name: str = typer.Argument(..., help=f"Built-in smooth shape: {', '.join(SHAPES)}."),
@@ -366,53 +398,24 @@ def shape_cmd(
         + ").",
     ),
     placement: str = _place_option("center"),
-    open_loop: bool = OPEN_LOOP_OPTION,
-    plan: str | None = PLAN_OPTION,
-    gaits: Path = GAITS_OPTION,
-    log: Path | None = LOG_OPTION,
-    plot: Path | None = PLOT_OPTION,
-    tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
-    check_every: int | None = CHECK_OPTION,
-    controller: str = CONTROLLER_OPTION,
-    paper_rule: bool = PAPER_RULE_OPTION,
-    age: float | None = AGE_OPTION,
-    robot: str | None = common.ROBOT_OPTION,
-    seed: int | None = common.SEED_OPTION,
-    realtime: bool | None = common.REALTIME_OPTION,
-    view: str | None = common.VIEW_OPTION,
-    ignore_online: bool = common.IGNORE_ONLINE_OPTION,
+    *,
+    o: _Options,
 ) -> None:
     """Trace a smooth curve (circle, figure8, S), mixing gaits along the way."""
-    opts = _options(open_loop, plan, gaits, log, plot, tolerance, check_every, controller,
-                    paper_rule, age, robot, seed, realtime, view, ignore_online)  # fmt: skip
-    _run(ctx, label=name, shape=built_in_shape(name, size), placement=placement, o=opts)
+    _run(ctx, label=name, shape=built_in_shape(name, size), placement=placement, o=o)
 
 
 @trace_app.command("path")
+@_with_options
 def path_cmd(
     ctx: typer.Context,
     file: Path = typer.Argument(..., help="Polyline: CSV (x,y per line, m) or YAML (points:)."),
     placement: str = _place_option("table"),
-    open_loop: bool = OPEN_LOOP_OPTION,
-    plan: str | None = PLAN_OPTION,
-    gaits: Path = GAITS_OPTION,
-    log: Path | None = LOG_OPTION,
-    plot: Path | None = PLOT_OPTION,
-    tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
-    check_every: int | None = CHECK_OPTION,
-    controller: str = CONTROLLER_OPTION,
-    paper_rule: bool = PAPER_RULE_OPTION,
-    age: float | None = AGE_OPTION,
-    robot: str | None = common.ROBOT_OPTION,
-    seed: int | None = common.SEED_OPTION,
-    realtime: bool | None = common.REALTIME_OPTION,
-    view: str | None = common.VIEW_OPTION,
-    ignore_online: bool = common.IGNORE_ONLINE_OPTION,
+    *,
+    o: _Options,
 ) -> None:
     """Trace a polyline from a file (default: table-frame coordinates as given)."""
-    opts = _options(open_loop, plan, gaits, log, plot, tolerance, check_every, controller,
-                    paper_rule, age, robot, seed, realtime, view, ignore_online)  # fmt: skip
-    _run(ctx, label=file.stem, shape=load_path(file), placement=placement, o=opts)
+    _run(ctx, label=file.stem, shape=load_path(file), placement=placement, o=o)
 
 
 def goto_cmd(
@@ -440,36 +443,21 @@ def goto_cmd(
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     check_target(x, y, config.workspace)
     library = _library(gaits, config, GAIT_NAMES, ignore_online)
-    log_path = log if log is not None else Path("goto.csv")
-    plot_path = plot if plot is not None else Path("goto.png")
-    _check_outputs(log_path, plot_path)
-    say = common.err_console.print if common.state(ctx).verbose else None
-    with (
-        common.view_session(view, config, "goto") as shown,
-        common.open_rig(ctx, config) as base,
-    ):
-        common.age_rig(base, age)
-        rig = common.viewed(base, shown)
+    log_path, plot_path = _outputs(log, plot, "goto")
+    with _rig(ctx, config, view, "goto", age) as (rig, shown):
         navigator = Navigator(
             rig,
             library,
             tolerance=tolerance,
             log_path=log_path,
-            observer=say,
+            observer=_observer(ctx),
             on_row=None if shown is None else shown.trace_row,
         )
-        try:
-            with navigator as nav:
-                if shown is not None:
-                    here = nav.here
-                    shown.target_path(((here.x, here.y), (x, y)))
-                arrival = nav.goto(x, y, theta)
-        except TraceStopped as stop:
-            _report(stop.result, "goto", plot_path, config)
-            raise
-        except TraceInterrupted as interrupt:
-            _report_interrupt(interrupt.result, "goto", plot_path, config)
-            raise
+        with _reporting_stops("goto", plot_path, config), navigator as nav:
+            if shown is not None:
+                here = nav.here
+                shown.target_path(((here.x, here.y), (x, y)))
+            arrival = nav.goto(x, y, theta)
     result = navigator.result()
     plot_backup = _plot(result, "goto", plot_path, config)
     heading = (
@@ -480,10 +468,7 @@ def goto_cmd(
         f"{arrival.pose.theta:+.3f} rad: position error {1000 * arrival.position_error:.1f} mm"
         f"{heading}, {arrival.duration:.1f} s"
     )
-    common.console.print(
-        f"pose log: {log_path}{_kept(result.log_backup)}", markup=False, soft_wrap=True
-    )
-    common.console.print(f"plot: {plot_path}{_kept(plot_backup)}", markup=False, soft_wrap=True)
+    _print_files(result, plot_path, plot_backup)
     if common.report_online(result.online):
         raise typer.Exit(1)
 

@@ -79,6 +79,12 @@ def known_plan(plan: str) -> Plan:
     return chosen
 
 
+def open_loop_gaits(plan: str) -> tuple[str, ...]:
+    """The library gaits an open-loop plan plays: the primary ones, any of the six for the
+    model plan."""
+    return MODEL_GAITS if known_plan(plan) == Plan.MODEL else PRIMARY_GAITS
+
+
 def check_plan(plan: str | None, open_loop: bool) -> None:
     """Refuse an unknown open-loop plan, or a plan without open loop."""
     if plan is None:
