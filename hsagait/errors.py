@@ -89,6 +89,20 @@ class Choice(str, Enum):
         except ValueError:
             return None
 
+    @classmethod
+    def parse(cls: type[_C], name: str, field: str, error: type[HsagaitError]) -> _C:
+        """The member called ``name``; else ``error`` naming the setting ``{field}`` (a
+        choice of ``field``: "{field}: unknown FIELD 'x' (did you mean 'y'?); allowed: ...")."""
+        member = cls.lookup(name)
+        if member is None:
+            allowed = cls.names()
+            raise error(
+                f"{{{field}}}: unknown {field} '{name}'{did_you_mean(name, allowed)}; "
+                f"allowed: {choices(allowed)}",
+                fields=(field,),
+            )
+        return member
+
 
 _C = TypeVar("_C", bound=Choice)
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hsagait.errors import Choice, TraceError, choices, did_you_mean
+from hsagait.errors import Choice, TraceError
 from hsagait.rig import Rig
 from hsagait.trace.library import GaitLibrary
 from hsagait.trace.paths import Polyline
@@ -38,14 +38,7 @@ CONTROLLERS = Controller.names()
 
 def check_controller(name: str) -> Controller:
     """The controller called ``name``; a one-line error naming the allowed ones otherwise."""
-    controller = Controller.lookup(name)
-    if controller is None:
-        raise TraceError(
-            f"{{controller}}: unknown controller '{name}'{did_you_mean(name, CONTROLLERS)}; "
-            f"allowed: {choices(CONTROLLERS)}",
-            fields=("controller",),
-        )
-    return controller
+    return Controller.parse(name, "controller", TraceError)
 
 
 def check_path_for(controller: str, path: Polyline, library: GaitLibrary, label: str) -> None:

@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from hsagait.errors import Choice, TraceError, check_whole, choices, did_you_mean
+from hsagait.errors import Choice, TraceError, check_whole
 from hsagait.interfaces import Pose, wrap_angle
 from hsagait.rig import Rig
 from hsagait.trace.library import GAIT_AXES, GAIT_NAMES, GaitLibrary
@@ -69,14 +69,7 @@ class PlannedMove:
 
 def known_plan(plan: str) -> Plan:
     """The open-loop plan called ``plan``; an unknown name is refused."""
-    chosen = Plan.lookup(plan)
-    if chosen is None:
-        raise TraceError(
-            f"{{plan}}: unknown plan '{plan}'{did_you_mean(plan, PLANS)}; "
-            f"allowed: {choices(PLANS)}",
-            fields=("plan",),
-        )
-    return chosen
+    return Plan.parse(plan, "plan", TraceError)
 
 
 def open_loop_gaits(plan: str) -> tuple[str, ...]:

@@ -224,14 +224,7 @@ def translate(points: Polyline, dx: float, dy: float) -> Polyline:
 
 def check_placement(placement: str) -> Placement:
     """The placement called ``placement``; an unknown name is refused."""
-    chosen = Placement.lookup(placement)
-    if chosen is None:
-        raise TraceError(
-            f"{{placement}}: unknown placement '{placement}'"
-            f"{did_you_mean(placement, PLACEMENTS)}; allowed: {choices(PLACEMENTS)}",
-            fields=("placement",),
-        )
-    return chosen
+    return Placement.parse(placement, "placement", TraceError)
 
 
 def place(
