@@ -174,15 +174,22 @@ class CommandFrame:
     payload: bytes
 
 
-def decode_command(frame: bytes) -> CommandFrame | None:
-    """Check one delimited command frame (without its 0x00s); None if corrupt or a reply."""
+def _checked_body(frame: bytes, shortest: int) -> bytes | None:
+    """The decoded body of a delimited frame (without its 0x00s), CRC included: None unless it
+    decodes, is ``shortest`` to MAX_DECODED bytes long and its CRC matches."""
     body = cobs_decode(frame)
-    if body is None or len(body) < 4 or len(body) > MAX_DECODED:
+    if body is None or len(body) < shortest or len(body) > MAX_DECODED:
         return None
     if crc16(body[:-2]) != struct.unpack("<H", body[-2:])[0]:
         return None
-    if body[0] & REPLY_BIT:
-        return None  # a reply (or a NAK), not a command
+    return body
+
+
+def decode_command(frame: bytes) -> CommandFrame | None:
+    """Check one delimited command frame (without its 0x00s); None if corrupt or a reply."""
+    body = _checked_body(frame, 4)
+    if body is None or body[0] & REPLY_BIT:
+        return None  # corrupt, or a reply (or a NAK), not a command
     return CommandFrame(command=body[0], seq=body[1], payload=bytes(body[2:-2]))
 
 
@@ -207,13 +214,9 @@ def encode_reply(kind: int, seq: int, status: int, payload: bytes = b"") -> byte
 
 def decode_reply(frame: bytes) -> Reply | None:
     """Check one delimited frame (without its 0x00s); None if it is corrupt or not a reply."""
-    body = cobs_decode(frame)
-    if body is None or len(body) < 5 or len(body) > MAX_DECODED:
-        return None
-    if crc16(body[:-2]) != struct.unpack("<H", body[-2:])[0]:
-        return None
-    if not body[0] & REPLY_BIT:
-        return None  # a command (our own echo on a loopback line)
+    body = _checked_body(frame, 5)
+    if body is None or not body[0] & REPLY_BIT:
+        return None  # corrupt, or a command (our own echo on a loopback line)
     return Reply(kind=body[0], seq=body[1], status=body[2], payload=bytes(body[3:-2]))
 
 

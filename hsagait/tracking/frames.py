@@ -313,6 +313,21 @@ class CameraSource:
         self._cap.release()
 
 
+class _Numbered(Protocol):
+    """A recorded source: frame ``count`` is stamped ``count / fps``; ``size`` is expected."""
+
+    count: int
+    fps: float
+    size: tuple[int, int] | None
+
+
+def _numbered_frame(image: np.ndarray, what: str, source: _Numbered) -> Frame:
+    """The next frame of a recorded ``source`` (its size checked, named ``what`` if wrong)."""
+    height, width = image.shape[:2]
+    check_size(what, width, height, source.size)
+    return Frame(to_gray(image), source.count / source.fps)
+
+
 class VideoSource:
     """Frames of a video file; the time is the file's timestamp; a clear error at the end.
 
@@ -348,11 +363,9 @@ class VideoSource:
         ok, image = self._cap.read()
         if not ok or image is None:
             raise SourceEnded(f"video {self.path} ended after {self.count} frames")
-        height, width = image.shape[:2]
-        check_size(f"video {self.path}: frame {self.count}", width, height, self.size)
-        t = self.count / self.fps
+        frame = _numbered_frame(image, f"video {self.path}: frame {self.count}", self)
         self.count += 1
-        return Frame(to_gray(image), t)
+        return frame
 
     def close(self) -> None:
         self._cap.release()
@@ -388,11 +401,9 @@ class ImageFolderSource:
         image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
         if image is None:
             raise TrackingError(f"{path}: cannot read as an image")
-        height, width = image.shape[:2]
-        check_size(f"image {path}", width, height, self.size)
-        t = self.count / self.fps
+        frame = _numbered_frame(image, f"image {path}", self)
         self.count += 1
-        return Frame(to_gray(image), t)
+        return frame
 
     def close(self) -> None:
         self.count = len(self.files)
