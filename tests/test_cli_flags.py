@@ -18,13 +18,14 @@ from tests.cli import one_line_error, run
 from tests.trace.fakerig import CLEAN, fake_command_rigs
 
 LIBRARY = Path(__file__).resolve().parents[1] / "hsagait"
-# The calls whose argument (by position) is the field their error names.
-FIELD_ARGUMENTS = {"check_whole": 0, "parse_servo": 1, "parse_channel_pair": 1}
+# The calls whose argument (by position) is the field their error names (``parse``: a
+# Choice's, hsagait.errors).
+FIELD_ARGUMENTS = {"check_whole": 0, "parse_servo": 1, "parse_channel_pair": 1, "parse": 1}
 
 
 def _named_fields() -> set[str]:
     """Every field named literally in an error of the library: the strings of a ``fields=``
-    tuple, the field argument of check_whole and the wiring parsers, and the run settings
+    tuple, the field argument of check_whole, the wiring parsers and Choice.parse, the run settings
     (hsagait.search.plan names each by its field)."""
     names = {f.name for f in dataclasses.fields(RunSettings)}
     for path in LIBRARY.rglob("*.py"):
@@ -67,7 +68,7 @@ def test_an_error_naming_the_controller_shows_its_flag(monkeypatch, tmp_path: Pa
 
 def test_every_field_an_error_names_is_a_real_flag() -> None:
     fields = _named_fields()
-    assert {"controller", "cycles", "settle_time", "store", "annotate", "swap"} <= fields
+    assert {"controller", "plan", "cycles", "settle_time", "store", "annotate", "swap"} <= fields
     flags = common.flag_names(common._commands(common._app_command()))
     real = {flag for _, option in _options() for flag in option.opts + option.secondary_opts}  # type: ignore[attr-defined]
     shown = {field: common.message(TraceError(f"{{{field}}}", fields=(field,))) for field in fields}
