@@ -87,14 +87,14 @@ def message(exc: HsagaitError, ctx: typer.Context | None = None) -> str:
     """A library error as the user of the command line reads it (fields shown as flags): the
     flags of the command ``ctx`` runs (and the subcommand it invoked) first, then those of
     every command (a field names the same flag in each: tests/test_cli_flags.py)."""
-    running: list[_Command] = []
-    if ctx is not None:
-        running.append(ctx.command)
-        name = ctx.invoked_subcommand
-        sub = getattr(ctx.command, "commands", {}).get(name) if name is not None else None
-        if sub is not None:
-            running.append(sub)
-    return exc.render(flag_names([*running, *_commands(_app_command())]))
+    if ctx is None:
+        return exc.render(flag_names(_commands(_app_command())))
+    running: list[_Command] = [ctx.command]
+    name = ctx.invoked_subcommand
+    sub = getattr(ctx.command, "commands", {}).get(name) if name is not None else None
+    if sub is not None:
+        running.append(sub)
+    return exc.render(flag_names([*running, *_commands(ctx.find_root().command)]))
 
 
 # How a run that was stopped from outside ends, the same for every command: Ctrl-C exits 130
