@@ -21,7 +21,6 @@ from hsagait.errors import HardwareError
 from hsagait.hardware import protocol as p
 from hsagait.hardware.calibration import servo_limits, state_to_pulse, states_to_pulses
 from hsagait.hardware.link import ServoLink
-from hsagait.interfaces import check_states
 
 log = logging.getLogger(__name__)
 
@@ -89,8 +88,7 @@ class SerialRobot:
 
     def apply(self, states: Sequence[float]) -> None:
         """Set all 16 servo states in one frame."""
-        values = check_states(states)
-        self._send(self.link.set_all, states_to_pulses(values, self.servos, self.travel_limit))
+        self._send(self.link.set_all, states_to_pulses(states, self.servos, self.travel_limit))
 
     def set_state(self, index: int, state: float) -> int:
         """Set one servo (by servo index) to a state; returns the pulse sent (µs)."""
