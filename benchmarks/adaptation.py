@@ -56,6 +56,7 @@ from types import ModuleType
 from hsagait.adapt import compare, drift_of, primary_axis
 from hsagait.config import RobotConfig, load_config
 from hsagait.factory import make_rig
+from hsagait.library import shipped_folder
 from hsagait.maintain import plan_maintenance, run_maintenance
 from hsagait.measure import measure_gait
 from hsagait.rig import Rig
@@ -382,7 +383,7 @@ def pairs(
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--gaits", type=Path, default=REPO / "gaits")
+    parser.add_argument("--gaits", type=Path, default=shipped_folder())
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--hours", type=float, default=2.0, help="wear for parts 1 and 2")
     parser.add_argument("--size", type=float, default=0.30, help="N height (m)")

@@ -1,7 +1,7 @@
-"""Gaits for any robot: the shipped ``gaits/<preset>-robust*.yaml`` (docs/benchmarks.md, *The
-shipped library*).
+"""Gaits for any robot: the shipped ``hsagait/data/gaits/<preset>-robust*.yaml``
+(docs/benchmarks.md, *The shipped library*).
 
-The six ``gaits/<preset>.yaml`` were searched on simulated robot 0 and are the search's best
+The six shipped ``<preset>.yaml`` were searched on simulated robot 0 and are the search's best
 first guesses there; on another robot gaits that walk well on most robots are better ones.
 This script searches the six presets on other simulated robots, twice each (``hsagait search
 --reward all --seed S --rounds 3``: from a copy of the shipped library, so with its hints, and
@@ -11,9 +11,11 @@ x 5 evaluations, ground truth; cached in ``WORK/values.json``) and, for each pre
 ``--keep`` gaits: first the one with the best mean fraction of the best gait on each robot,
 then each time the one that most raises the mean, over the robots, of the best fraction among
 the picks (a search tries them all first, so a second pick is worth what it adds where the
-first walks badly). ``--install`` writes the picks as ``gaits/<preset>-robust.yaml``,
-``gaits/<preset>-robust2.yaml``, ... with their logs in ``gaits/logs/`` (a pick that is the
-shipped ``<preset>.yaml`` is not written again); the search tries them as hints too
+first walks badly). ``--install`` writes the picks into the shipped library (the package
+data in this source tree, ``hsagait/data/gaits/``) as ``<preset>-robust.yaml``,
+``<preset>-robust2.yaml``, ... (a pick that is the shipped ``<preset>.yaml`` is not written
+again; the search logs stay in ``WORK``: a shipped gait names none); the search tries them
+as hints too
 (docs/search.md, *Hints*). Keep these robots apart from ``search_quality.py``'s (1-10),
 which judges the search with these hints.
 
@@ -34,12 +36,11 @@ from pathlib import Path
 
 import search_quality as sq
 
-from hsagait.fileio import atomic_write_bytes, atomic_write_text
+from hsagait.fileio import atomic_write_text
 from hsagait.gait import Gait, Pair, load_gait, save_gait
 from hsagait.reward import PRESETS, preset
 
-LIBRARY = sq.LIBRARY
-REPO = LIBRARY.parent  # gait provenance names logs from here: gaits/logs/...
+LIBRARY = sq.LIBRARY  # the shipped library: hsagait/data/gaits in this source tree
 SUFFIX = "-robust"
 
 
@@ -50,7 +51,7 @@ class Candidate:
     path: Path
     robot: int | None  # None: the shipped library's own
     pairs: tuple[tuple[str, Pair], ...]
-    run: Path | None = None  # the folder the search ran in (its log paths start there)
+    run: Path | None = None  # the folder the search ran in
 
 
 RUNS = ("", "-scratch")  # each robot's two searches: from the shipped library, from scratch
@@ -151,51 +152,29 @@ def pick(fractions: dict[Candidate, list[float]], keep: int) -> list[tuple[Candi
     return picks
 
 
-@dataclass(frozen=True)
-class Install:
-    """What installing a pick writes: the gait, and its log and plot (name, bytes)."""
-
-    gait: Gait
-    files: tuple[tuple[str, bytes], ...]
-
-
-def prepare(c: Candidate, out_name: str) -> Install:
+def prepare(c: Candidate, out_name: str) -> Gait:
     """The pick as ``out_name``, read before anything is written (a pick may be a shipped
-    ``-robust`` file that installing replaces)."""
+    ``-robust`` file that installing replaces). Its search log stays where the search wrote
+    it: the shipped gait names none."""
     gait = load_gait(c.path, sq._config(0, False))
-    provenance = dict(gait.provenance)
-    log = provenance.get("log")
-    files: list[tuple[str, bytes]] = []
-    if log:
-        source = (REPO if c.run is None else c.run) / log
-        for path in (source, source.with_suffix(".png")):
-            if path.is_file():
-                files.append((path.name, path.read_bytes()))
-        provenance["log"] = f"gaits/logs/{source.name}"
+    provenance = {k: v for k, v in gait.provenance.items() if k != "log"}
     # The search's online estimate is its robot's: another robot starts its own.
-    gait = replace(gait, name=out_name, provenance=provenance, online=None, ignored_online=None)
-    return Install(gait, tuple(files))
+    return replace(gait, name=out_name, provenance=provenance, online=None, ignored_online=None)
 
 
 def install(picks: list[Candidate], name: str) -> list[Path]:
-    """Write ``picks`` as ``gaits/<name>-robust.yaml``, ``-robust2.yaml``, ... (a pick that is
-    the shipped ``<name>.yaml`` is a hint already: skipped), each with its log and plot in
-    ``gaits/logs/``; the ``-robust`` files and logs they replace are removed."""
+    """Write ``picks`` as ``<name>-robust.yaml``, ``-robust2.yaml``, ... in the shipped
+    library (a pick that is the shipped ``<name>.yaml`` is a hint already: skipped); the
+    ``-robust`` files they replace are removed."""
     shipped = LIBRARY / f"{name}.yaml"
     chosen = [c for c in picks if c.path != shipped]
     outs = [f"{name}{SUFFIX}{'' if i == 0 else i + 1}" for i in range(len(chosen))]
     ready = [prepare(c, out) for c, out in zip(chosen, outs, strict=True)]
     for old in robust_files(name):
-        log = load_gait(old, sq._config(0, False), online=False).provenance.get("log")
-        if log:
-            for path in (REPO / log, (REPO / log).with_suffix(".png")):
-                path.unlink(missing_ok=True)
         old.unlink()
     written: list[Path] = []
-    for item, out in zip(ready, outs, strict=True):
-        for file_name, data in item.files:
-            atomic_write_bytes(LIBRARY / "logs" / file_name, data)
-        save_gait(item.gait, LIBRARY / f"{out}.yaml")
+    for gait, out in zip(ready, outs, strict=True):
+        save_gait(gait, LIBRARY / f"{out}.yaml")
         written.append(LIBRARY / f"{out}.yaml")
     return written
 
@@ -206,7 +185,9 @@ def main() -> None:
     parser.add_argument("--work", type=Path, required=True, help="folder for the searches")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--keep", type=int, default=3, help="gaits picked per preset")
-    parser.add_argument("--install", action="store_true", help="write gaits/<preset>-robust*.yaml")
+    parser.add_argument(
+        "--install", action="store_true", help="write hsagait/data/gaits/<preset>-robust*.yaml"
+    )
     args = parser.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
     if args.keep < 1:

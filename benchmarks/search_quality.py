@@ -7,8 +7,9 @@ For each robot (simulator seed) and preset, each method's gait at Algorithm 1's 
 - ``model``: the default method (hsagait.search.methods); ``model x2``: its budget doubled;
 - ``random``: the best of 196 uniformly random gaits (every leg a random pair of the 49);
 - ``model+lib``: the model with the shipped library's hints, as ``hsagait search`` runs in
-  this repository (``hsagait.search.hints.folder_hints`` for ``gaits/<preset>.yaml``: that
-  gait and the robot's mirror images of the library's gaits). The library was searched on
+  a fresh folder (``hsagait.search.hints.folder_hints`` for the shipped
+  ``hsagait/data/gaits/<preset>.yaml``: that gait and the robot's mirror images of the
+  library's gaits). The library was searched on
   one simulated robot (its provenance seed): that robot is left out of every row when
   ``model+lib`` is asked for, so no case is judged on the robot its hints were found on.
 
@@ -48,11 +49,11 @@ import statistics
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 from typing import Any
 
 from hsagait.config import RobotConfig, load_config
 from hsagait.gait import Pair, load_gait, neutral_pairs
+from hsagait.library import shipped_folder
 from hsagait.reward import PRESETS, Reward, preset
 from hsagait.search import search
 from hsagait.search.hints import folder_hints
@@ -60,7 +61,7 @@ from hsagait.search.methods import MODEL, PAPER, MethodSettings, run_method
 from hsagait.search.run import RigEvaluator
 
 ORDERS = ("ABCD", "DCBA", "BADC", "CDAB")
-LIBRARY = Path(__file__).resolve().parent.parent / "gaits"
+LIBRARY = shipped_folder()  # the shipped library (package data), as a fresh folder's search sees it
 HINTED = f"{MODEL}+lib"  # the model with the library's gait as its hint
 QUICK_PRESETS = ("forward", "left", "turn-right")
 # Where each gait is measured: the cage centre as the robot is built (None), and four places
@@ -137,7 +138,7 @@ def library_gait(config: RobotConfig, name: str) -> tuple[Pairs, int | None]:
 
 
 def library_hints(config: RobotConfig, reward: Reward) -> tuple[Pairs, ...]:
-    """The hints ``hsagait search`` takes in this repository for ``reward``'s preset."""
+    """The hints ``hsagait search`` takes in a fresh folder for ``reward``'s preset."""
     return tuple(h.pairs for h in folder_hints(config, reward, LIBRARY / f"{reward.name}.yaml"))
 
 

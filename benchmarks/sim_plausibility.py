@@ -7,7 +7,7 @@ On the packaged default robot (noise 1, variation 0.2, ground-truth poses), for 
 0..N-1 and each step delay (0.1 s, the paper's speed runs, and 0.25 s, its usual one):
 
 1. the servo settings and what the servo does: a 72° move, unloaded and under load;
-2. the hand-crafted gait (gaits/handcrafted.yaml); Algorithm 1 forward and that gait after
+2. the hand-crafted gait (the shipped handcrafted.yaml); Algorithm 1 forward and that gait after
    one refinement round (the paper's race); the six presets (Algorithm 1, one round, a fresh
    robot each, as ``hsagait search --reward all --method paper``), with each turn's rotation
    at half a body length against the translation of the centre; the turn presets again with
@@ -27,7 +27,6 @@ import statistics
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -35,6 +34,7 @@ from hsagait.config import RobotConfig, ServoConfig, load_config
 from hsagait.evaluate import evaluate
 from hsagait.factory import make_sim_rig
 from hsagait.gait import Gait, describe_pairs, gait_from_pairs, load_gait, neutral_pairs
+from hsagait.library import shipped_folder
 from hsagait.reward import PRESETS, preset
 from hsagait.search import search
 from hsagait.search.methods import MethodSettings, run_method
@@ -42,7 +42,7 @@ from hsagait.search.run import RigEvaluator
 from hsagait.sim import servo as servos
 from hsagait.trace.library import GAIT_AXES
 
-HANDCRAFTED = Path(__file__).resolve().parents[1] / "gaits" / "handcrafted.yaml"
+HANDCRAFTED = shipped_folder() / "handcrafted.yaml"
 HALF_BODY = 0.075  # m: a point half a body length from the centre
 DELAYS = (0.1, 0.25)
 # The paper's (and its predecessor's) figures, mm/s unless noted.

@@ -32,6 +32,7 @@ import numpy as np
 
 from hsagait.config import load_config
 from hsagait.factory import make_rig
+from hsagait.library import shipped_folder
 from hsagait.trace import (
     TraceResult,
     TraceStopped,
@@ -285,7 +286,7 @@ SECTIONS = ("n", "shapes", "goto")
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--gaits", type=Path, default=REPO / "gaits")
+    parser.add_argument("--gaits", type=Path, default=shipped_folder())
     parser.add_argument("--hours", type=float, default=2.0, help="simulated hours of wear")
     parser.add_argument("--size", type=float, default=0.30, help="N height (m)")
     parser.add_argument("--seed", type=int, default=0)

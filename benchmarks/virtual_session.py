@@ -40,6 +40,7 @@ from typing import Any
 import yaml
 
 from hsagait.config import load_config
+from hsagait.library import shipped_folder
 from hsagait.virtual import Event, Faults, VirtualRobot
 from hsagait.virtual.board import cached_binary
 from hsagait.virtual.robot import write_client_config
@@ -217,9 +218,9 @@ def session(work: Path, skip_search: bool, skip_trace: bool) -> None:
         if not skip_trace:
             robot.recenter()  # a fresh start in the cage centre, as for the simulator's figure
             # A copy of the shipped library: the trace folds its cycles into the gait files'
-            # online estimates, which must not change the repository's files.
+            # online estimates (a shipped gait is never written: a command would copy it).
             library = work / "library"
-            shutil.copytree(REPO / "gaits", library, ignore=shutil.ignore_patterns(".*", "logs"))
+            shutil.copytree(shipped_folder(), library, ignore=shutil.ignore_patterns(".*"))
             t = _trace_figures(
                 hsagait(
                     "-c", str(cfg), "trace", "letter", "N", "--gaits", str(library),
@@ -353,7 +354,7 @@ def faults(work: Path) -> None:
             lines = [ln for ln in doctor["out"].splitlines() if "camera" in ln or "tag" in ln]
             if fault.drop_frames < 0.9 and fault.cover_tag is None:
                 gait = work / "forward.yaml"
-                gait.write_text((REPO / "gaits" / "forward.yaml").read_text())
+                gait.write_text((shipped_folder() / "forward.yaml").read_text())
                 m = hsagait("-c", str(cfg), "measure", str(gait), "-n", "5", "-r", "3", cwd=work)
                 lines += [ln for ln in m["out"].splitlines() if "forward" in ln][:2]
                 lines += [ln for ln in m["err"].splitlines() if ln.startswith("error")]

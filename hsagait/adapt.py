@@ -53,6 +53,7 @@ from hsagait.config import AdaptConfig, RobotConfig
 from hsagait.errors import GaitError, HsagaitError
 from hsagait.fileio import OutputLock, atomic_write_text, load_yaml_text, set_yaml_key
 from hsagait.gait import Estimate, Gait, OnlineVelocity, Velocity, parse_gait
+from hsagait.library import Located, is_shipped, user_copy, user_folder
 
 Triple = tuple[float, float, float]
 AXIS_NAMES = ("x", "y", "theta")
@@ -379,6 +380,7 @@ class Saved:
     problem: HsagaitError | None = None
     drift: Drift | None = None  # the drift after the update
     drifted_before: bool = False  # flagged before it (the command said so when it began)
+    copied_from: Path | None = None  # the shipped gait copied to ``path`` first
 
     @property
     def newly_drifted(self) -> bool:
@@ -402,14 +404,28 @@ def update_online(
     file is read again (another command may have updated the estimate meanwhile: its estimate
     is the one continued), and nothing is written if the file no longer holds ``gait``'s
     steps (it was re-learned meanwhile) or cannot be read. Never raises for the file: the
-    problem is returned, the run's samples are not worth losing the run for."""
+    problem is returned, the run's samples are not worth losing the run for.
+
+    A shipped gait (:mod:`hsagait.library`) is never written: its samples go to its copy in
+    the user's gaits folder, made first if missing (``copied_from`` says so)."""
     path = Path(path)
     walked = sum(s.cycles for s in samples)
     added = sum(max(s.steady, 0) for s in samples)
+    copied: Path | None = None
 
     def failed(problem: HsagaitError, before: OnlineVelocity | None = None) -> Saved:
-        return Saved(path, gait.name, before, None, added, walked, problem)
+        return Saved(path, gait.name, before, None, added, walked, problem, copied_from=copied)
 
+    if is_shipped(path):
+        found = Located(path, user_folder(config) / path.name)
+        if found.user.exists():
+            path = found.user
+        else:
+            try:
+                path, _ = user_copy(found, config)
+            except HsagaitError as exc:
+                return failed(exc)
+            copied = found.path
     try:
         held = OutputLock.acquire(path, f"{path}", GaitError) if lock else contextlib.nullcontext()
         with held:
@@ -432,7 +448,9 @@ def update_online(
                 )
             after = fold(current.online, samples, config.adapt.half_life, when)
             if after is None or after == current.online:
-                return Saved(path, gait.name, current.online, current.online, 0, walked)
+                return Saved(
+                    path, gait.name, current.online, current.online, 0, walked, copied_from=copied
+                )
             try:
                 updated = set_yaml_key(
                     text, "online", after.to_dict(), after=("velocity", "reward", "step_delay")
@@ -445,7 +463,9 @@ def update_online(
     drift = drift_of(current.with_(online=after), config)
     before = drift_of(current, config)
     flagged = before is not None and before.flagged
-    return Saved(path, gait.name, current.online, after, added, walked, None, drift, flagged)
+    return Saved(
+        path, gait.name, current.online, after, added, walked, None, drift, flagged, copied
+    )
 
 
 class Recorder:
@@ -495,7 +515,9 @@ def saved_line(saved: Sequence[Saved]) -> str | None:
         parts.append(f"{s.name} +{s.added}/{s.walked} ({steady} steady in all)")
     if not parts:
         return None
-    return "online velocities updated (steady/all cycles added): " + ", ".join(parts)
+    copies = [f"{s.name} to {s.path}" for s in saved if s.copied_from is not None]
+    where = f" (shipped gaits copied first: {', '.join(copies)})" if copies else ""
+    return "online velocities updated (steady/all cycles added): " + ", ".join(parts) + where
 
 
 @dataclass
@@ -506,9 +528,10 @@ class LibraryNotes:
     online: list[tuple[str, InUse]] = field(default_factory=list)
     drifted: list[tuple[str, Path, Drift]] = field(default_factory=list)
     measured: list[str] = field(default_factory=list)
+    sources: list[str] = field(default_factory=list)  # gaits read from the shipped library
 
     def lines(self) -> list[str]:
-        out = []
+        out = list(self.sources)
         if self.online:
             used = ", ".join(f"{name} ({use.cycles} cycles)" for name, use in self.online)
             rest = f"; measured for {', '.join(self.measured)}" if self.measured else ""

@@ -165,6 +165,8 @@ class SearchConfig:
 @dataclass(frozen=True)
 class FilesConfig:
     history_versions: int  # previous versions kept per overwritten file (.history/)
+    gaits_dir: Path  # the user's gaits (relative: to the working directory)
+    logs_dir: Path  # the user's search logs (relative: to the working directory)
 
 
 @dataclass(frozen=True)
@@ -949,7 +951,9 @@ def _files(r: _Reader, data: Any) -> FilesConfig:
     return FilesConfig(
         history_versions=r.integer(
             fi["history_versions"], "files.history_versions", low=1, high=10_000
-        )
+        ),
+        gaits_dir=Path(r.text(fi["gaits_dir"], "files.gaits_dir")),
+        logs_dir=Path(r.text(fi["logs_dir"], "files.logs_dir")),
     )
 
 

@@ -10,8 +10,10 @@ import pytest
 os.environ.setdefault("HSAGAIT_WIDTH", "200")
 
 from hsagait.config import RobotConfig, load_config
+from hsagait.library import shipped_folder
 
 REPO = Path(__file__).resolve().parents[1]
+SHIPPED = shipped_folder()  # the shipped gait library (package data)
 
 
 @pytest.fixture(scope="session")
@@ -22,30 +24,36 @@ def config() -> RobotConfig:
 
 @pytest.fixture
 def repo() -> Path:
-    """The repository root (for gaits/ and firmware/)."""
+    """The repository root (for firmware/ and the checkout's own files)."""
     return REPO
 
 
 @pytest.fixture
 def repo_gaits(tmp_path: Path) -> Path:
-    """A copy of the repository's gaits/ (commands that play a gait add to its online
-    estimate, so a test never plays the repository's own files)."""
+    """A copy of the shipped gait library in the test's own folder (a command that plays a
+    gait there writes its online estimate there)."""
     folder = tmp_path / "repo-gaits"
     folder.mkdir()
-    for path in sorted((REPO / "gaits").glob("*.yaml")):
+    for path in sorted(SHIPPED.glob("*.yaml")):
         (folder / path.name).write_bytes(path.read_bytes())
     return folder
 
 
 @pytest.fixture(scope="session", autouse=True)
 def _repository_gaits_untouched() -> Iterator[None]:
-    """No test may change the shipped gait library (a command run on it would update the
-    gaits' online estimates): compared before and after each worker's tests."""
-    before = {p.name: p.read_bytes() for p in (REPO / "gaits").glob("*.yaml")}
+    """No test may change the shipped gait library or the checkout's gaits/ (a command run
+    on them would update the gaits' online estimates): compared before and after each
+    worker's tests."""
+    folders = (SHIPPED, REPO / "gaits")
+
+    def files() -> dict[Path, bytes]:
+        return {p: p.read_bytes() for f in folders for p in f.iterdir() if p.is_file()}
+
+    before = files()
     yield
-    after = {p.name: p.read_bytes() for p in (REPO / "gaits").glob("*.yaml")}
-    changed = sorted(n for n in before.keys() | after.keys() if before.get(n) != after.get(n))
-    assert not changed, f"tests changed the repository's gaits/: {changed}"
+    after = files()
+    changed = sorted(str(n) for n in before.keys() | after.keys() if before.get(n) != after.get(n))
+    assert not changed, f"tests changed the shipped library or the checkout's gaits/: {changed}"
 
 
 @pytest.fixture(scope="session")

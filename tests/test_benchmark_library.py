@@ -71,29 +71,26 @@ def test_values_are_measured_once_and_read_back_from_the_cache(
 def test_install_writes_the_picks_in_order_and_keeps_a_shipped_pick_it_replaces(
     library: ModuleType, monkeypatch: pytest.MonkeyPatch, tmp_path: Path, config: RobotConfig
 ) -> None:
-    gaits, run = tmp_path / "repo" / "gaits", tmp_path / "run"
-    (gaits / "logs").mkdir(parents=True)
+    gaits, run = tmp_path / "package" / "gaits", tmp_path / "run"
+    gaits.mkdir(parents=True)
     (run / "logs").mkdir(parents=True)
     monkeypatch.setattr(library, "LIBRARY", gaits)
-    monkeypatch.setattr(library, "REPO", gaits.parent)
     names = config.primitive_names
 
     def write(path: Path, k: int, log: str | None) -> dict[str, tuple[str, str]]:
         pairs = {leg: (names[k], names[(k + i) % len(names)]) for i, leg in enumerate(config.legs)}
         gait = gait_from_pairs(config, pairs, name=path.stem, reward=preset("left").to_dict())
+        gait.provenance["seed"] = k
         if log is not None:
             gait.provenance["log"] = log
         save_gait(gait, path)
         return pairs
 
     shipped = write(gaits / "left.yaml", 0, None)
-    old = write(gaits / "left-robust.yaml", 1, "gaits/logs/old.jsonl")
-    (gaits / "logs" / "old.jsonl").write_text("old log\n")
-    gone = write(gaits / "left-robust2.yaml", 2, "gaits/logs/gone.jsonl")
-    (gaits / "logs" / "gone.jsonl").write_text("a log no pick keeps\n")
+    old = write(gaits / "left-robust.yaml", 1, None)
+    gone = write(gaits / "left-robust2.yaml", 2, None)
     new = write(run / "gaits-left.yaml", 3, "logs/new.jsonl")
     (run / "logs" / "new.jsonl").write_text("new log\n")
-    (run / "logs" / "new.png").write_bytes(b"png")
 
     def candidate(path: Path, pairs: dict[str, tuple[str, str]], source: Path | None) -> object:
         return library.Candidate(path, None if source is None else 7, tuple(pairs.items()), source)
@@ -108,13 +105,13 @@ def test_install_writes_the_picks_in_order_and_keeps_a_shipped_pick_it_replaces(
     first, second = (load_gait(p, config) for p in written)
     assert (dict(first.legs), dict(second.legs)) == (new, old)
     assert (first.name, second.name) == ("left-robust", "left-robust2")
-    assert first.provenance["log"] == "gaits/logs/new.jsonl"
-    assert second.provenance["log"] == "gaits/logs/old.jsonl"
+    # The search logs stay in the work folder: a shipped gait names none.
+    assert "log" not in first.provenance and first.provenance["seed"] == 3
     assert first.online is None
-    assert sorted(p.name for p in (gaits / "logs").iterdir()) == [
-        "new.jsonl",
-        "new.png",
-        "old.jsonl",
+    assert sorted(p.name for p in gaits.iterdir()) == [
+        "left-robust.yaml",
+        "left-robust2.yaml",
+        "left.yaml",
     ]
-    assert (gaits / "logs" / "old.jsonl").read_text() == "old log\n"
+    assert (run / "logs" / "new.jsonl").read_text() == "new log\n"
     assert gone != old and not (gaits / "left-robust3.yaml").exists()  # the stale -robust2

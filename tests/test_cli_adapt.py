@@ -125,7 +125,8 @@ def test_gaits_in_a_narrow_terminal_splits_the_table_instead_of_hiding_the_drift
     assert "…" not in result.stdout
     tables = [ln for ln in result.stdout.splitlines() if ln[:1] in "┏┃┡│└"]
     assert tables and all(len(line) <= 80 for line in tables)
-    rows = [ln for ln in result.stdout.splitlines() if ln.startswith("│ forward")]
+    # (the shipped gaits the folder lacks are listed after its own: forward-robust, ...)
+    rows = [ln for ln in result.stdout.splitlines() if ln.startswith("│ forward ")]
     assert len(rows) == 2 and "+0.0093" in rows[0]
     assert "online (30 cycles)" in rows[1] and "DRIFTED x -30 %" in rows[1]
 

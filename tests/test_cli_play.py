@@ -5,6 +5,7 @@ import yaml
 
 from hsagait import __version__
 from tests.cli import one_line_error, run
+from tests.conftest import SHIPPED
 
 
 def test_version_and_help():
@@ -37,7 +38,7 @@ def test_version_and_help():
 )
 def test_bad_input_gives_one_line(repo, tmp_path, monkeypatch, args, pattern):
     monkeypatch.chdir(tmp_path)
-    gait = str(repo / "gaits" / "handcrafted.yaml")
+    gait = str(SHIPPED / "handcrafted.yaml")
     one_line_error(run(*[gait if a == "GAIT" else a for a in args]), pattern)
 
 
@@ -49,7 +50,7 @@ def test_bad_gait_file_names_the_field(tmp_path, monkeypatch):
 
 def test_gaits_lists_the_library(repo, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    result = run("gaits", str(repo / "gaits"))
+    result = run("gaits", str(SHIPPED))
     assert result.exit_code == 0, result.output
     assert "handcrafted" in result.stdout
     assert "raw 11" in result.stdout
@@ -129,9 +130,7 @@ def test_simulator_note_only_when_nothing_chose_the_robot(repo_gaits, tmp_path, 
 def test_gaits_lists_the_good_files_and_names_the_broken_one(repo, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "lib").mkdir()
-    (tmp_path / "lib" / "handcrafted.yaml").write_text(
-        (repo / "gaits" / "handcrafted.yaml").read_text()
-    )
+    (tmp_path / "lib" / "handcrafted.yaml").write_text((SHIPPED / "handcrafted.yaml").read_text())
     (tmp_path / "lib" / "broken.yaml").write_text("format: 1\nsteps: [[0.5]]\n")
     result = run("gaits", "lib")
     assert result.exit_code == 1

@@ -20,7 +20,7 @@ from hsagait.fileio import (
 )
 from hsagait.gait import load_gait
 from tests.cli import one_line_error, run
-from tests.conftest import REPO
+from tests.conftest import SHIPPED
 
 ROW = "[" + ", ".join(["0.5"] * 16) + "]"
 
@@ -67,7 +67,7 @@ def test_a_folder_named_hsagait_yaml_is_an_error(
 ) -> None:
     monkeypatch.chdir(tmp_path)
     (tmp_path / "hsagait.yaml").mkdir()
-    one_line_error(run("gaits", str(REPO / "gaits")), r"hsagait.yaml: is a folder, not a config")
+    one_line_error(run("gaits", str(SHIPPED)), r"hsagait.yaml: is a folder, not a config")
 
 
 # --- item 1: output paths checked before the work starts -------------------------------------
@@ -200,5 +200,5 @@ def test_global_options_may_follow_the_command(tmp_path: Path) -> None:
 def test_config_after_the_command_is_used(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     (tmp_path / "bad.yaml").write_text("sim: {seed: -1}\n")
-    one_line_error(run("gaits", str(REPO / "gaits"), "--config", "bad.yaml"), r"sim.seed")
+    one_line_error(run("gaits", str(SHIPPED), "--config", "bad.yaml"), r"sim.seed")
     one_line_error(run("track", "--source", "sim", "-c", "bad.yaml"), r"sim.seed")

@@ -17,6 +17,7 @@ from hsagait.gait import (
     save_gait,
     steps_from_pairs,
 )
+from tests.conftest import SHIPPED
 
 PAIRS = {
     "A": ("extend", "tilt_front"),
@@ -64,7 +65,7 @@ def test_round_trip_is_exact(config, tmp_path):
 
 
 def test_handcrafted_gait_ships(config, repo):
-    gait = load_gait(repo / "gaits" / "handcrafted.yaml", config)
+    gait = load_gait(SHIPPED / "handcrafted.yaml", config)
     assert not gait.searched
     assert len(gait.steps) == 11
     assert gait.steps[0] == config.primitive("A", "extend") * 4

@@ -17,6 +17,7 @@ from hsagait.errors import SearchError
 from hsagait.gait import gait_files, load_gait
 from hsagait.reward import preset
 from tests.cli import one_line_error, run, runner
+from tests.conftest import SHIPPED
 from tests.search_fakes import Interrupting, header_only_log
 
 FAST = ["--cycles", "1", "--measure-cycles", "1", "--measure-repeats", "1"]
@@ -191,7 +192,7 @@ def test_output_path_that_is_a_folder(work: Path) -> None:
 
 
 def test_refine_refuses_a_raw_steps_gait(work: Path, repo: Path) -> None:
-    result = run("refine", str(repo / "gaits" / "handcrafted.yaml"))
+    result = run("refine", str(SHIPPED / "handcrafted.yaml"))
     one_line_error(result, r"has 11 raw steps, not primitive pairs; refine works on searched")
 
 

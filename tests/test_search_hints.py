@@ -11,6 +11,7 @@ from hsagait.errors import ConfigError
 from hsagait.gait import gait_from_pairs, save_gait
 from hsagait.reward import preset
 from hsagait.search.hints import MAX_HINTS, folder_hints, image_pairs, image_reward, images
+from tests.conftest import SHIPPED
 
 # A gait whose every leg differs, so that each image moves something.
 GAIT = {
@@ -126,7 +127,10 @@ def test_folder_hints_are_the_gaits_for_the_reward_then_every_image(
         f"{tmp_path}/turn-left.yaml (rotate)",
         f"{tmp_path}/turn-left-robust.yaml (rotate)",
     ]
-    assert folder_hints(config, preset("forward"), tmp_path / "forward.yaml") == ()
+    # No hint for forward in the folder: the shipped library's hints, as a fresh folder's.
+    shipped = folder_hints(config, preset("forward"), SHIPPED / "forward.yaml")
+    assert folder_hints(config, preset("forward"), tmp_path / "forward.yaml") == shipped
+    assert shipped and all(h.file.parent == SHIPPED for h in shipped)
 
 
 def test_a_folder_of_many_gaits_gives_at_most_max_hints(

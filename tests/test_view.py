@@ -13,6 +13,7 @@ import pytest
 from hsagait.cli.app import bare_view_flag
 from hsagait.interfaces import Pose
 from tests.cli import one_line_error, run
+from tests.conftest import SHIPPED
 
 rr = pytest.importorskip("rerun")
 FAST = ["--cycles", "1", "--measure-cycles", "1", "--measure-repeats", "1"]
@@ -96,14 +97,14 @@ def test_without_rerun_the_view_is_a_one_line_error_naming_the_extra(
     work: Path, repo: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setitem(sys.modules, "rerun", None)  # import rerun now fails
-    result = run("play", str(repo / "gaits" / "handcrafted.yaml"), "--view", "p.rrd")
+    result = run("play", str(SHIPPED / "handcrafted.yaml"), "--view", "p.rrd")
     one_line_error(
         result, r"needs rerun-sdk: install the 'view' extra \(pip install -e '\.\[view\]'\)"
     )
 
 
 def test_a_view_target_must_be_an_rrd_file(work: Path, repo: Path) -> None:
-    gait = str(repo / "gaits" / "handcrafted.yaml")
+    gait = str(SHIPPED / "handcrafted.yaml")
     one_line_error(run("view", "nothing.txt"), r"expected a search log \(.jsonl\) or a pose log")
     one_line_error(run("view", "s.jsonl", "--save", "x.png"), r"must end in \.rrd")
     (work / "afile").write_text("")

@@ -45,7 +45,11 @@ def _change(done: Maintained) -> str:
 
 def maintain_cmd(
     ctx: typer.Context,
-    folder: Path = typer.Argument(Path("gaits"), help="Folder of gait files."),
+    folder: Path | None = typer.Argument(
+        None,
+        help="Folder of gait files (default: config files.gaits_dir, gaits).",
+        show_default=False,
+    ),
     rounds: int | None = typer.Option(
         None, "--rounds", help="Robot time per drifted gait, in rounds of Algorithm 1 (default: 1)."
     ),
@@ -88,6 +92,7 @@ def maintain_cmd(
         method_seed=method_seed,
         budget=budget,
     )
+    folder = config.files.gaits_dir if folder is None else folder
     maintenance = plan_maintenance(folder, config, settings, logs_dir=logs_dir)
     for problem in maintenance.problems:
         common.err_console.print(f"error: {common.message(problem)}", markup=False, soft_wrap=True)

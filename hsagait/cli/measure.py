@@ -10,6 +10,7 @@ from rich.table import Table
 from hsagait.adapt import notes_for
 from hsagait.cli import common
 from hsagait.gait import Gait, Velocity, load_gait
+from hsagait.library import locate, take
 from hsagait.measure import (
     GaitMeasurement,
     check_measure_settings,
@@ -50,7 +51,9 @@ def _table(rows: list[tuple[str, Velocity, float]], body_length: float, title: s
 
 def measure(
     ctx: typer.Context,
-    gait_files: list[Path] = typer.Argument(..., help="Gait files to measure (updated in place)."),
+    gait_files: list[Path] = typer.Argument(
+        ..., help="Gait files to measure (updated in place; a shipped gait in its copy)."
+    ),
     cycles: int = typer.Option(10, "--cycles", "-n", help="Gait cycles per measurement."),
     repeats: int = typer.Option(
         5, "--repeats", "-r", help="Measurements per gait (2 or more give a spread)."
@@ -76,12 +79,13 @@ def measure(
     if plot is not None:
         common.note_created(check_plot_path(plot))
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
-    gaits: list[tuple[Path, Gait]] = [
-        (p, load_gait(p, config, online=not ignore_online)) for p in gait_files
-    ]
+    found = [locate(p, config) for p in gait_files]
+    loaded = [(f, load_gait(f.path, config, online=not ignore_online)) for f in found]
     if store:
-        check_store_paths(gait_files)
-    common.print_notes(notes_for([(p.stem, p, g) for p, g in gaits], config).drift_lines())
+        check_store_paths([f.user for f in found])
+    common.print_notes(
+        notes_for([(f.path.stem, f.path, g) for f, g in loaded], config).drift_lines()
+    )
 
     def starting(path: Path, gait: Gait, delay: float) -> None:
         common.err_console.print(
@@ -94,6 +98,11 @@ def measure(
         common.open_rig(ctx, config) as base,
     ):
         rig = common.viewed(base, shown)
+        gaits: list[tuple[Path, Gait]] = []
+        for f, gait in loaded:  # what is stored of a shipped gait goes into its copy
+            path, lines = take(f, config, write=store or not ignore_online)
+            common.print_notes(lines)
+            gaits.append((path, gait))
 
         def measured(m: GaitMeasurement) -> None:
             if shown is not None:

@@ -11,10 +11,12 @@ from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
+from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, check_whole
 from hsagait.evaluate import evaluate
 from hsagait.gait import check_step_delay, gait_files, load_gait
 from hsagait.interfaces import NEUTRAL
+from hsagait.library import is_user_folder, locate, shipped_files, shipped_folder, take, user_folder
 
 Row = tuple[str, tuple[float, float, float] | None, float]
 
@@ -51,7 +53,11 @@ def velocity_table(
 
 def play(
     ctx: typer.Context,
-    gait_file: Path = typer.Argument(..., help="Gait YAML file to play."),
+    gait_file: Path = typer.Argument(
+        ...,
+        help="Gait YAML file to play, or a gait's name (a gait the gaits folder lacks is the "
+        "shipped library's, copied there first).",
+    ),
     cycles: int = typer.Option(10, "--cycles", "-n", help="Gait cycles to play."),
     step_delay: float | None = typer.Option(
         None, "--step-delay", help="Seconds per step (default: the gait's, else the config's)."
@@ -65,17 +71,21 @@ def play(
     """Play a gait on the robot and print its measured velocity (added to the gait's online
     estimate)."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
-    gait = load_gait(gait_file, config, online=not ignore_online)
-    common.print_notes(notes_for([(gait_file.stem, gait_file, gait)], config).drift_lines())
+    found = locate(gait_file, config)
+    gait = load_gait(found.path, config, online=not ignore_online)
+    common.print_notes(notes_for([(found.path.stem, found.path, gait)], config).drift_lines())
     delay = step_delay if step_delay is not None else (gait.step_delay or config.step_delay)
     check_whole("cycles", cycles, GaitError)
     check_step_delay(
-        delay, "{step_delay}" if step_delay is not None else f"{gait_file}: step_delay"
+        delay, "{step_delay}" if step_delay is not None else f"{found.path}: step_delay"
     )
     with (
         common.view_session(view, config, "play") as shown,
         common.open_rig(ctx, config) as base,
     ):
+        # The run goes into the gait's online estimate: a shipped gait's into its copy.
+        gait_file, lines = take(found, config, write=not ignore_online)
+        common.print_notes(lines)
         rig = common.viewed(base, shown)
         motion = cycles * len(gait.steps) * delay
         common.err_console.print(
@@ -107,19 +117,27 @@ def play(
 
 def gaits(
     ctx: typer.Context,
-    folder: Path = typer.Argument(Path("gaits"), help="Folder of gait files."),
+    folder: Path | None = typer.Argument(
+        None,
+        help="Folder of gait files (default: config files.gaits_dir, gaits, and the shipped "
+        "gaits it lacks).",
+        show_default=False,
+    ),
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
 ) -> None:
     """List the gait files of a folder with the velocities commands use (the online estimate
-    once it has enough cycles, else the measured one); drifted gaits are marked."""
+    once it has enough cycles, else the measured one); drifted gaits are marked. The gaits
+    folder (config files.gaits_dir) is listed with the shipped library's gaits it lacks."""
     config = common.resolve_config(ctx)
+    folder = user_folder(config) if folder is None else folder
+    files = listed_files(folder, config)
     rows: list[Row] = []
     forms: list[str] = []
     sources: list[str] = []
     drifts: list[str] = []
     problems = []
     drifted = []
-    for path in gait_files(folder):
+    for path in files:
         try:
             gait = load_gait(path, config, online=not ignore_online)
         except GaitError as exc:  # list the others; name the broken file below the table
@@ -175,6 +193,26 @@ def gaits(
         common.err_console.print(f"error: {problem}", markup=False, soft_wrap=True)
     if problems:
         raise typer.Exit(1)
+
+
+def listed_files(folder: Path, config: RobotConfig) -> list[Path]:
+    """The gait files ``hsagait gaits`` lists: the folder's; for the user's gaits folder (which
+    may not exist yet) also the shipped gaits it lacks, in one line saying so."""
+    if not is_user_folder(folder, config):
+        return gait_files(folder)
+    own = gait_files(folder) if folder.exists() else []
+    shipped = shipped_files(exclude=(p.stem for p in own))
+    if shipped:
+        where = f"the shipped library's ({shipped_folder()}), which {folder} lacks"
+        common.print_notes(
+            [
+                f"{folder} holds no gait yet: listing {where}"
+                if not own
+                else f"{folder} holds {len(own)} gait(s), listed first; the {len(shipped)} "
+                f"after them are {where}"
+            ]
+        )
+    return [*own, *shipped]
 
 
 def register(app: typer.Typer) -> None:

@@ -42,6 +42,7 @@ from hsagait.config import RobotConfig
 from hsagait.errors import HsagaitError
 from hsagait.factory import rig_identity
 from hsagait.gait import load_gait
+from hsagait.library import locate, take
 from hsagait.search import (
     RunSettings,
     SearchLog,
@@ -156,7 +157,7 @@ def search_cmd(
     settle: float | None = SETTLE_OPTION,
     out: Path | None = typer.Option(None, "--out", "-o", help="Gait file to write."),
     gaits_dir: Path | None = typer.Option(
-        None, "--gaits-dir", help="Folder for gait files (default: gaits)."
+        None, "--gaits-dir", help="Folder for gait files (default: config files.gaits_dir, gaits)."
     ),
     log: Path | None = LOG_OPTION,
     logs_dir: Path | None = LOGS_DIR_OPTION,
@@ -203,7 +204,7 @@ def search_cmd(
             gaits_dir=gaits_dir,
             logs_dir=logs_dir,
             replace=replace,
-            hint=hint,
+            hint=None if hint is None else locate(hint, config).path,
             use_hint=not no_hint,
         )
         with common.view_session(view, config, "search") as shown:
@@ -276,10 +277,11 @@ def refine_cmd(
         method_seed=method_seed, budget=budget,
     )  # fmt: skip
     settings.check()
+    found = locate(gait_file, config)  # a shipped gait is refined in its copy (made below)
     plan = refine_plan(
         config,
-        gait_file,
-        load_gait(gait_file, config, online=False),  # refined: a new estimate from its measure
+        found.user if out is None else found.path,
+        load_gait(found.path, config, online=False),  # refined: a new estimate from its measure
         reward=reward,
         coef=coef,
         settings=settings,
@@ -288,6 +290,7 @@ def refine_cmd(
         logs_dir=logs_dir,
         replace=replace,
     )
+    common.print_notes(take(found, config, write=out is None)[1])
     with lock_outputs([plan]), common.view_session(view, config, "refine") as shown:
         _execute(ctx, config, plan, invocation, view=shown)
 

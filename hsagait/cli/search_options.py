@@ -34,7 +34,7 @@ SETTLE_OPTION = typer.Option(
 )
 LOG_OPTION = typer.Option(None, "--log", help="Search log to write (default: logs/...jsonl).")
 LOGS_DIR_OPTION = typer.Option(
-    None, "--logs-dir", help="Folder for default log names (default: logs)."
+    None, "--logs-dir", help="Folder for default log names (default: config files.logs_dir, logs)."
 )
 MEASURE_CYCLES_OPTION = typer.Option(
     None, "--measure-cycles", help="Cycles per run when re-measuring the final gait (default: 5)."

@@ -13,6 +13,7 @@ from hsagait.cli import common
 from hsagait.config import RobotConfig
 from hsagait.errors import RigError, TraceError
 from hsagait.fileio import check_output_path
+from hsagait.library import user_folder
 from hsagait.rig import Rig
 from hsagait.trace import TraceInterrupted, TraceResult, TraceStopped, load_library
 from hsagait.trace.controllers import CONTROLLERS, PAPER, PREDICTIVE, check_path_for, trace
@@ -45,7 +46,12 @@ trace_app = typer.Typer(
 OPEN_LOOP_OPTION = typer.Option(
     False, "--open-loop", help="Play a sequence planned from stored velocities, no feedback."
 )
-GAITS_OPTION = typer.Option(Path("gaits"), "--gaits", help="Folder of the six library gaits.")
+GAITS_OPTION = typer.Option(
+    None,
+    "--gaits",
+    help="Folder of the six library gaits (default: config files.gaits_dir, gaits, and the "
+    "shipped library for those it lacks).",
+)
 LOG_OPTION = typer.Option(None, "--log", help="Pose log CSV (default: trace-<name>.csv).")
 PLOT_OPTION = typer.Option(None, "--plot", help="Target vs actual PNG (default: trace-<name>.png).")
 TOLERANCE_OPTION = typer.Option(
@@ -99,7 +105,7 @@ class _Options:
 
     open_loop: bool
     plan: str | None
-    gaits: Path
+    gaits: Path | None
     log: Path | None
     plot: Path | None
     tolerance: tuple[float, float, float] | None
@@ -131,13 +137,14 @@ def _age(rig: Rig, hours: float | None) -> None:
 
 
 def _library(
-    gaits: Path,
+    gaits: Path | None,
     config: RobotConfig,
     needed: tuple[str, ...],
     ignore_online: bool,
 ) -> GaitLibrary:
     """The library gaits the trace needs; a missing one names the command that makes it.
     Says which velocities come from online estimates and which gaits have drifted."""
+    gaits = user_folder(config) if gaits is None else gaits
     try:
         library = load_library(gaits, config, needed, online=not ignore_online)
         common.print_notes(library.notes(config).lines())
@@ -300,7 +307,7 @@ def _report_interrupt(
 def _options(
     open_loop: bool,
     plan: str | None,
-    gaits: Path,
+    gaits: Path | None,
     log: Path | None,
     plot: Path | None,
     tolerance: tuple[float, float, float] | None,
@@ -336,7 +343,7 @@ def letter_cmd(
     placement: str = _place_option("center"),
     open_loop: bool = OPEN_LOOP_OPTION,
     plan: str | None = PLAN_OPTION,
-    gaits: Path = GAITS_OPTION,
+    gaits: Path | None = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
@@ -377,7 +384,7 @@ def shape_cmd(
     placement: str = _place_option("center"),
     open_loop: bool = OPEN_LOOP_OPTION,
     plan: str | None = PLAN_OPTION,
-    gaits: Path = GAITS_OPTION,
+    gaits: Path | None = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
@@ -404,7 +411,7 @@ def path_cmd(
     placement: str = _place_option("table"),
     open_loop: bool = OPEN_LOOP_OPTION,
     plan: str | None = PLAN_OPTION,
-    gaits: Path = GAITS_OPTION,
+    gaits: Path | None = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
@@ -431,7 +438,7 @@ def goto_cmd(
     theta: float | None = typer.Option(
         None, "--theta", help="Target heading (rad, counter-clockwise from table x)."
     ),
-    gaits: Path = GAITS_OPTION,
+    gaits: Path | None = GAITS_OPTION,
     log: Path | None = typer.Option(None, "--log", help="Pose log CSV (default: goto.csv)."),
     plot: Path | None = typer.Option(None, "--plot", help="Path PNG (default: goto.png)."),
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,

@@ -115,6 +115,9 @@ search:
 
 files:
   history_versions: 20  # previous versions kept per file in its folder's .history/
+  gaits_dir: gaits      # your gaits (relative: to the working directory); the shipped
+                        #   library (hsagait/data/gaits, read only) fills in what it lacks
+  logs_dir: logs        # your search logs (relative: to the working directory)
 
 adapt:                # online gait velocities, learned from every run (docs/adaptation.md)
   half_life: 100      # gait cycles: a sample weighs half after this many more cycles of its gait

@@ -20,6 +20,7 @@ from pathlib import Path
 from hsagait.config import RobotConfig, Symmetry
 from hsagait.errors import HsagaitError
 from hsagait.gait import Gait, Pair, load_gait
+from hsagait.library import is_shipped, shipped_folder
 from hsagait.reward import PRESETS, Reward, preset, reward_from_dict
 
 Pairs = dict[str, Pair]
@@ -102,7 +103,7 @@ def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, 
     twice): every searched gait in ``out``'s folder for ``reward``, then for each mirror image
     every gait there whose reward is that image of ``reward``, seen through the image; each
     time ``out`` first, then the file named after the reward's preset, then the others by
-    name."""
+    name. A folder that gives none (a fresh one) gives the shipped library's instead."""
     hints: list[Hint] = []
     loaded: dict[Path, tuple[Pairs, Reward] | None] = {}
 
@@ -138,6 +139,8 @@ def folder_hints(config: RobotConfig, reward: Reward, out: Path) -> tuple[Hint, 
         wanted = image_reward(reward, image)
         for path in in_turn(wanted):
             add(path, wanted, image)
+    if not hints and not is_shipped(folder):
+        return folder_hints(config, reward, shipped_folder() / out.name)
     return tuple(hints)
 
 

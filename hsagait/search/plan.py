@@ -37,8 +37,6 @@ from hsagait.search.methods import DEFAULT_METHOD, PAPER, MethodSettings
 Pairs = dict[str, Pair]
 Identify = Callable[[RobotConfig], RigIdentity]
 ALL_PRESETS = "all"
-DEFAULT_GAITS_DIR = Path("gaits")
-DEFAULT_LOGS_DIR = Path("logs")
 KEPT = "a resumed search keeps its logged settings"
 
 
@@ -281,7 +279,7 @@ def new_plans(
 ) -> list[SearchPlan]:
     """One plan for a reward (preset and/or coefficients), six for ``reward='all'``.
 
-    Missing output folders (the default ``gaits/`` and ``logs/`` too) are created as their
+    Missing output folders (the config's ``files.gaits_dir``, ``logs_dir`` too) are created as their
     paths are checked, after the settings and the reward; each plan's ``created`` lists those
     it made, for the command to say so. The model method's hints (see :func:`hint_for`) are
     ``hint``'s gait, else the searched gaits in the output's folder for the same reward and
@@ -311,9 +309,13 @@ def new_plans(
         rewards = [resolve_reward(reward, coef)]
     plans = []
     for r in rewards:
-        target = out if out is not None else (gaits_dir or DEFAULT_GAITS_DIR) / f"{r.name}.yaml"
+        target = (
+            out if out is not None else (gaits_dir or config.files.gaits_dir) / f"{r.name}.yaml"
+        )
         made = check_output_folder(target, _label("out", out, "gaits_dir", gaits_dir, target))
-        log_path = log if log is not None else default_log_path(logs_dir or DEFAULT_LOGS_DIR, r)
+        log_path = (
+            log if log is not None else default_log_path(logs_dir or config.files.logs_dir, r)
+        )
         made += check_log_path(log_path, _label("log", log, "logs_dir", logs_dir, log_path))
         plan = _plan(
             config,
@@ -430,7 +432,7 @@ def refine_plan(
         target, (f"{{out}} {target}", ("out",)) if out is not None else (f"{target}", ())
     )
     log_path = (
-        log if log is not None else default_log_path(logs_dir or DEFAULT_LOGS_DIR, r, "refine")
+        log if log is not None else default_log_path(logs_dir or config.files.logs_dir, r, "refine")
     )
     made += check_log_path(log_path, _label("log", log, "logs_dir", logs_dir, log_path))
     plan = _plan(

@@ -1,15 +1,17 @@
-"""The six-gait library the tracer drives with: gaits/<name>.yaml for each body-axis gait."""
+"""The six-gait library the tracer drives with: gaits/<name>.yaml for each body-axis gait (in
+the user's gaits folder, the shipped library's where it lacks one: :mod:`hsagait.library`)."""
 
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from hsagait.adapt import InUse, LibraryNotes, Recorder, in_use, notes_for
 from hsagait.config import AdaptConfig, RobotConfig
 from hsagait.errors import TraceError
 from hsagait.gait import Gait, load_gait
+from hsagait.library import library_files
 
 # Gait name -> (body axis index 0 x / 1 y / 2 theta, sign of motion along it).
 GAIT_AXES: dict[str, tuple[int, int]] = {
@@ -39,13 +41,16 @@ class GaitLibrary:
     With ``adapt`` (a library loaded ``online``), :meth:`velocity` is each gait's online
     estimate once it has ``adapt.min_cycles`` cycles, and ``recorder`` collects what every
     trace session plays, to fold into the gait files when the session ends
-    (:mod:`hsagait.adapt`); without, the measured velocities alone."""
+    (:mod:`hsagait.adapt`); without, the measured velocities alone. ``files``: each gait's
+    file where it is not ``folder``'s (the shipped library's), ``source`` the line saying so."""
 
     folder: Path
     gaits: dict[str, Gait]
     step_delay: dict[str, float]
     adapt: AdaptConfig | None = None
     recorder: Recorder | None = None
+    files: dict[str, Path] = field(default_factory=dict)
+    source: str | None = None
 
     def __getitem__(self, name: str) -> Gait:
         if name not in self.gaits:
@@ -53,7 +58,7 @@ class GaitLibrary:
         return self.gaits[name]
 
     def path(self, name: str) -> Path:
-        return self.folder / f"{name}.yaml"
+        return self.files.get(name, self.folder / f"{name}.yaml")
 
     def delay(self, name: str) -> float:
         self[name]
@@ -77,11 +82,14 @@ class GaitLibrary:
         return v.mean[axis]
 
     def notes(self, config: RobotConfig) -> LibraryNotes:
-        """Which gaits use online velocities and which have drifted (empty without
-        ``adapt``)."""
-        if self.adapt is None:
-            return LibraryNotes()
-        return notes_for(((n, self.path(n), g) for n, g in self.gaits.items()), config)
+        """Which gaits come from the shipped library, which use online velocities and which
+        have drifted (the last two empty without ``adapt``)."""
+        notes = LibraryNotes()
+        if self.adapt is not None:
+            notes = notes_for(((n, self.path(n), g) for n, g in self.gaits.items()), config)
+        if self.source is not None:
+            notes.sources.append(self.source)
+        return notes
 
 
 class MissingGait(TraceError):
@@ -151,8 +159,9 @@ def load_library(
     *,
     online: bool = False,
 ) -> GaitLibrary:
-    """Load the named library gaits from ``folder``; a missing one is a :class:`MissingGait`,
-    and one that cannot be its role (:func:`check_role`) a :class:`TraceError` naming it.
+    """Load the named library gaits from ``folder`` (the user's gaits folder: the shipped
+    library's where it lacks one); a missing one is a :class:`MissingGait`, and one that
+    cannot be its role (:func:`check_role`) a :class:`TraceError` naming it.
 
     ``online``: read the gaits' online velocity estimates, use them once they have enough
     cycles, and fold every trace's samples back into the files (the commands do; without,
@@ -160,10 +169,12 @@ def load_library(
     folder = Path(folder)
     gaits: dict[str, Gait] = {}
     delays: dict[str, float] = {}
+    names = tuple(names)
     for name in names:
         if name not in GAIT_AXES:
             raise TraceError(f"'{name}' is not a library gait; library gaits: {GAIT_NAMES}")
-        path = folder / f"{name}.yaml"
+    files, source = library_files(folder, config, names)
+    for name, path in files.items():
         if not path.is_file():
             raise missing_gait(folder, name)
         gait = load_gait(path, config, online=online)
@@ -176,4 +187,6 @@ def load_library(
         step_delay=delays,
         adapt=config.adapt if online else None,
         recorder=Recorder(config) if online else None,
+        files={n: p for n, p in files.items() if p != folder / f"{n}.yaml"},
+        source=source,
     )

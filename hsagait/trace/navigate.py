@@ -12,7 +12,8 @@ A :class:`Navigator` is one session: use it as a context manager, so that the ro
 neutral and the pose log is saved on every exit path (a lost tag or the cage margin stops it
 as it stops a trace)::
 
-    with Navigator(rig, load_library(Path("gaits"), rig.config), log_path=Path("nav.csv")) as nav:
+    library = load_library(rig.config.files.gaits_dir, rig.config)
+    with Navigator(rig, library, log_path=Path("nav.csv")) as nav:
         nav.drive(0.005, 0.0, 20)       # 5 mm/s straight on for 20 s
         nav.goto(0.45, 0.10, theta=0.0)
 """

@@ -87,7 +87,7 @@ def require_velocities(library: GaitLibrary, names: tuple[str, ...] = MODEL_GAIT
 
 
 def _no_velocity(library: GaitLibrary, name: str) -> TraceError:
-    file = library.folder / (name + ".yaml")
+    file = library.path(name)
     return TraceError(
         f"gait '{name}' ({file}) has no stored velocity; open loop plans from it: "
         f"run `hsagait measure {file}`"

@@ -66,7 +66,7 @@ class GaitModel:
             v = library.velocity(name)  # the online estimate once it has enough cycles
             if v is None:
                 raise TraceError(
-                    f"gait '{name}' ({library.folder / (name + '.yaml')}) has no stored "
+                    f"gait '{name}' ({library.path(name)}) has no stored "
                     "velocity; the predictive tracer starts from it: run `hsagait measure`"
                 )
             mean[name] = np.array(v.mean, dtype=float)

@@ -113,9 +113,9 @@ def test_the_lag_setting_is_the_earlier_model(config):
 def test_both_models_walk_the_same_gait_through_the_rig(config):
     from hsagait.evaluate import evaluate
     from hsagait.gait import load_gait
-    from tests.conftest import REPO
+    from tests.conftest import SHIPPED
 
-    gait = load_gait(REPO / "gaits" / "handcrafted.yaml", config)
+    gait = load_gait(SHIPPED / "handcrafted.yaml", config)
     for model in ("datasheet", "lag"):
         rig = make_sim_rig(config.with_sim(servo=ServoConfig(model=model)))
         assert evaluate(rig, gait, 3, 0.1).speed_mm_s[0] > 0.5, model

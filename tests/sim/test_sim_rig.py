@@ -14,6 +14,7 @@ from hsagait.evaluate import evaluate
 from hsagait.factory import make_sim_rig
 from hsagait.gait import gait_from_pairs, load_gait
 from hsagait.interfaces import NEUTRAL
+from hsagait.library import shipped_folder
 from hsagait.rig import Rig
 from hsagait.search.hints import image_pairs, images
 from hsagait.sim.params import FAST_WEAR_FACTOR
@@ -281,9 +282,9 @@ def test_two_hours_of_wear_weaken_the_legs_and_change_the_gait(config):
 
 
 def config_repo_gait():
-    from tests.conftest import REPO
+    from tests.conftest import SHIPPED
 
-    return REPO / "gaits" / "handcrafted.yaml"
+    return SHIPPED / "handcrafted.yaml"
 
 
 # --- noise ----------------------------------------------------------------------------------
@@ -487,8 +488,8 @@ def test_realtime_falling_behind_reanchors_instead_of_bursting(config):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_handcrafted_gait_moves_forward(config, repo, seed):
-    gait = load_gait(repo / "gaits" / "handcrafted.yaml", config)
+def test_handcrafted_gait_moves_forward(config, seed):
+    gait = load_gait(shipped_folder() / "handcrafted.yaml", config)
     m = evaluate(rig_for(config, seed=seed), gait, 5, STEP)
     assert m.speed_mm_s[0] > 0.5  # paper: 2.25 mm/s; the earlier work 3.4 mm/s
 

@@ -23,6 +23,7 @@ from hsagait.trace.log import PoseLog
 from hsagait.trace.paths import letter_size_range, parse_csv
 from hsagait.trace.scheduler import trace_closed_loop
 from tests.cli import one_line_error, run
+from tests.conftest import SHIPPED
 from tests.trace.fakerig import CLEAN, fake_command_rigs, fake_rig, write_library
 
 UNWRITABLE = "/proc" if os.geteuid() == 0 else None  # root writes through permission bits
@@ -158,7 +159,7 @@ def test_a_gait_moving_the_wrong_way_is_named(tmp_path: Path, config: RobotConfi
 
 
 def test_the_shipped_library_passes_the_role_checks(repo: Path, config: RobotConfig) -> None:
-    assert len(load_library(repo / "gaits", config).gaits) == 6
+    assert len(load_library(SHIPPED, config).gaits) == 6
 
 
 # --- item 27: SIGTERM on a trace exits as on every command -----------------------------------

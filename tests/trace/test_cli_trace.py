@@ -14,6 +14,7 @@ from hsagait.gait import load_gait
 from hsagait.interfaces import NEUTRAL
 from hsagait.trace.log import read_log_csv
 from tests.cli import one_line_error, run
+from tests.conftest import SHIPPED
 from tests.trace.fakerig import CLEAN, fake_command_rigs, write_library
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -116,18 +117,41 @@ def test_age_is_for_the_simulator_only(fake, tmp_path: Path):
 
 
 def test_missing_gait_names_the_command(fake, tmp_path: Path):
-    (tmp_path / "gaits" / "left.yaml").unlink()
+    """A folder named with --gaits is read as it is (only the gaits folder falls back to the
+    shipped library)."""
+    (tmp_path / "gaits").rename(tmp_path / "mine")
+    (tmp_path / "mine" / "left.yaml").unlink()
     one_line_error(
-        run("trace", "letter", "N"),
-        r"gait 'left' is missing .*gaits/left.yaml not found; make it with "
+        run("trace", "letter", "N", "--gaits", "mine"),
+        r"gait 'left' is missing .*mine/left.yaml not found; make it with "
         r"`hsagait search --reward left`",
     )
     # The (primary-only) open loop does not need the shuffles; its model plan does.
-    result = run("trace", "letter", "N", "--open-loop", "--size", "0.1")
+    result = run("trace", "letter", "N", "--open-loop", "--size", "0.1", "--gaits", "mine")
     assert result.exit_code == 0, result.output
     one_line_error(
-        run("trace", "letter", "N", "--open-loop", "--plan", "model"), r"gait 'left' is missing"
+        run("trace", "letter", "N", "--open-loop", "--plan", "model", "--gaits", "mine"),
+        r"gait 'left' is missing",
     )
+
+
+def test_the_gaits_folder_takes_a_gait_it_lacks_from_the_shipped_library(
+    fake, tmp_path: Path, config
+):
+    """Issue 33: a missing gait of the gaits folder (config files.gaits_dir) is the shipped
+    one, said in one line; the shipped file is read, never written."""
+    from hsagait.trace import load_library
+
+    (tmp_path / "gaits" / "left.yaml").unlink()
+    library = load_library(Path("gaits"), config)
+    assert library.path("left") == SHIPPED / "left.yaml"
+    assert library.path("right") == Path("gaits") / "right.yaml"
+    assert library.notes(config).lines() == [
+        f"gaits lacks left: using the shipped library's ({SHIPPED})"
+    ]
+    result = run("trace", "letter", "N", "--open-loop", "--plan", "model", "--size", "0.1")
+    assert result.exit_code == 0, result.output
+    assert f"gaits lacks left: using the shipped library's ({SHIPPED})" in result.stderr
 
 
 def test_open_loop_needs_stored_velocities(fake, tmp_path: Path):
@@ -165,16 +189,26 @@ def test_measure_bad_input(fake, tmp_path: Path):
     one_line_error(run("measure", "nope.yaml"), r"nope.yaml: file not found")
 
 
-def test_trace_on_the_simulator(tmp_path: Path, monkeypatch, repo_gaits: Path):
-    """A short closed-loop line on the simulated robot with the repository's gait library."""
+def test_trace_on_the_simulator(tmp_path: Path, monkeypatch):
+    """A short closed-loop line on the simulated robot in a fresh folder (issue 33): the
+    shipped library, said so; the gaits it played are copied to gaits/ for their online
+    estimates, the shipped files left as they are."""
     monkeypatch.chdir(tmp_path)
+    shipped = {p.name: p.read_bytes() for p in SHIPPED.glob("*.yaml")}
     (tmp_path / "short.csv").write_text("x,y\n0,0\n0.03,0\n", encoding="utf-8")
-    result = run("trace", "path", "short.csv", "--place", "robot", "--gaits", str(repo_gaits))
+    result = run("trace", "path", "short.csv", "--place", "robot")
     assert result.exit_code == 0, result.output
+    assert f"gaits lacks all: using the shipped library's ({SHIPPED})" in result.stderr
     rows = read_log_csv(tmp_path / "trace-short.csv")
     assert len(rows) >= 3
     assert "final position error" in result.stdout
     assert (tmp_path / "trace-short.png").read_bytes().startswith(PNG)
+    copies = sorted((tmp_path / "gaits").glob("*.yaml"))
+    assert copies and "shipped gaits copied first: " in result.stderr
+    for copy in copies:
+        gait = load_gait(copy, load_config(search_cwd=False))
+        assert gait.online is not None and copy.name in shipped
+    assert {p.name: p.read_bytes() for p in SHIPPED.glob("*.yaml")} == shipped
 
 
 def _interrupt_after(monkeypatch, plays: int) -> None:

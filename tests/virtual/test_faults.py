@@ -15,7 +15,7 @@ import yaml
 from hsagait.search.log import read_log
 from hsagait.virtual import Faults
 from tests.cli import run
-from tests.conftest import REPO
+from tests.conftest import SHIPPED
 from tests.virtual.conftest import CtrlC, evaluations
 
 SEARCH = ("search", "--reward", "forward", "--cycles", "1", "--out", "found.yaml")
@@ -150,7 +150,7 @@ def test_dropped_and_late_frames_are_ridden_out_and_a_stalled_camera_is_named(
         user={"camera": {"max_frame_age": 0.5}},
     )
     gait = tmp_path / "forward.yaml"
-    shutil.copy(REPO / "gaits" / "forward.yaml", gait)
+    shutil.copy(SHIPPED / "forward.yaml", gait)
     doctor = run("-c", str(v.config), "doctor")
     assert doctor.exit_code == 0, doctor.output
     measured = run("-c", str(v.config), "measure", str(gait), "-n", "3", "-r", "2", "--no-store")

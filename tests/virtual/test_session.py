@@ -18,7 +18,7 @@ import yaml
 
 from hsagait.config import load_config
 from tests.cli import run
-from tests.conftest import REPO
+from tests.conftest import REPO, SHIPPED
 
 NEUTRAL_US = 1610.4  # the packaged centre, 1611 µs, on the fake chip's ticks
 
@@ -50,7 +50,7 @@ def test_doctor_servo_play_and_measure_through_the_virtual_robot(start_robot, tm
     )
 
     gait = tmp_path / "forward.yaml"
-    shutil.copy(REPO / "gaits" / "forward.yaml", gait)
+    shutil.copy(SHIPPED / "forward.yaml", gait)
     start = v.robot.truth()
     played = run("-c", cfg, "play", str(gait), "--cycles", "6")
     assert played.exit_code == 0, played.output
