@@ -17,6 +17,7 @@ from hsagait.factory import rig_identity
 from hsagait.gait import neutral_pairs
 from hsagait.reward import preset
 from hsagait.search import SearchPlan, run_search
+from hsagait.search.hints import folder_hints
 from hsagait.search.log import LogHeader, read_log
 from hsagait.search.methods import (
     ANCHORED,
@@ -34,6 +35,7 @@ from hsagait.search.methods import (
     restarted_search,
 )
 from hsagait.search.plan import RunSettings, new_plans, parse_budget, resume_plan
+from tests.conftest import SHIPPED
 from tests.search_fakes import header_only_log, transition_rig
 from tests.test_search_cli import FAST, one_line_error, run
 
@@ -513,7 +515,12 @@ def test_the_output_files_gait_is_the_default_hint(tmp_path: Path, config, monke
     given = plan(reward="backward", hint=Path("gaits/left.yaml"))  # given: that gait only
     assert given.method.hints == (pairs,) and given.hint_sources == (f"{g}/left.yaml",)
     (tmp_path / "gaits" / "forward.yaml").write_text("legs: [oops\n")
-    assert plan(reward="forward").method.hints == ()  # unreadable: replaced, not a hint
+    # unreadable: replaced, not a hint; the folder then gives none: the shipped library's
+    unreadable = plan(reward="forward")
+    assert unreadable.method.hints == tuple(
+        h.pairs for h in folder_hints(config, preset("forward"), SHIPPED / "forward.yaml")
+    )
+    assert all(source.startswith(str(SHIPPED)) for source in unreadable.hint_sources)
 
 
 @pytest.mark.parametrize(

@@ -17,6 +17,7 @@ from hsagait.cli.search_options import (
     BUDGET_OPTION,
     COEF_OPTION,
     CYCLES_OPTION,
+    GAITS_DIR_OPTION,
     LOG_OPTION,
     LOGS_DIR_OPTION,
     MEASURE_CYCLES_OPTION,
@@ -156,9 +157,7 @@ def search_cmd(
     ),
     settle: float | None = SETTLE_OPTION,
     out: Path | None = typer.Option(None, "--out", "-o", help="Gait file to write."),
-    gaits_dir: Path | None = typer.Option(
-        None, "--gaits-dir", help="Folder for gait files (default: config files.gaits_dir, gaits)."
-    ),
+    gaits_dir: Path | None = GAITS_DIR_OPTION,
     log: Path | None = LOG_OPTION,
     logs_dir: Path | None = LOGS_DIR_OPTION,
     resume: Path | None = typer.Option(

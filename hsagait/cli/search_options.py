@@ -33,6 +33,9 @@ SETTLE_OPTION = typer.Option(
     None, "--settle", help="Seconds to wait before each pose measurement (default: config)."
 )
 LOG_OPTION = typer.Option(None, "--log", help="Search log to write (default: logs/...jsonl).")
+GAITS_DIR_OPTION = typer.Option(
+    None, "--gaits-dir", help="Folder for gait files (default: config files.gaits_dir, gaits)."
+)
 LOGS_DIR_OPTION = typer.Option(
     None, "--logs-dir", help="Folder for default log names (default: config files.logs_dir, logs)."
 )

@@ -13,9 +13,10 @@ import yaml
 from hsagait.hardware import ports
 from hsagait.hardware import protocol as p
 from hsagait.hardware.ports import PortInfo
+from hsagait.library import shipped_folder
 from tests.cli import one_line_error, run
 
-GAITS = Path(__file__).resolve().parents[2] / "gaits"
+GAITS = shipped_folder()
 
 
 @pytest.fixture(autouse=True)
