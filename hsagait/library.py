@@ -4,9 +4,10 @@ The library hsagait ships — the six presets, ``handcrafted.yaml`` and the ``*-
 search hints — is package data in ``hsagait/data/gaits/``, found through
 :mod:`importlib.resources`; nothing ever writes there. The user's gaits live in the config's
 ``files.gaits_dir`` (default ``./gaits``), file by file in front of the shipped library: a
-gait that folder lacks is read from the library (:func:`locate`, :func:`library_files`), and
-a shipped gait that a command would change is first copied into it (:func:`user_copy`), so
-the same name then means the user's copy. A folder other than the user's is read as it is.
+gait that folder lacks is read from the library (:func:`locate`, :func:`library_files`,
+:func:`listing`), and a shipped gait that a command would change is first copied into it
+(:func:`user_copy`), so the same name then means the user's copy. A folder other than the
+user's is read as it is.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pathlib import Path
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError
 from hsagait.fileio import OutputLock, atomic_write_bytes, check_output_path
+from hsagait.gait import gait_files
 
 
 def shipped_folder() -> Path:
@@ -148,9 +150,18 @@ def library_files(
     return found, f"{folder} lacks {which}: using the shipped library's ({shipped_folder()})"
 
 
-def shipped_files(exclude: Iterable[str] = ()) -> list[Path]:
-    """The shipped library's gait files, by name (as :func:`hsagait.gait.gait_files` sorts
-    them), leaving out the names in ``exclude`` (the user's gaits replace them)."""
-    left = set(exclude)
-    files = (p for p in shipped_folder().glob("*.yaml") if p.stem not in left)
-    return sorted(files, key=lambda p: p.stem)
+def listing(folder: Path, config: RobotConfig) -> tuple[list[Path], str | None]:
+    """The gait files ``hsagait gaits`` lists: ``folder``'s; for the user's gaits folder (which
+    may not exist yet), then the shipped gaits it lacks, with the line saying so."""
+    if not is_user_folder(folder, config):
+        return gait_files(folder), None
+    own = gait_files(folder) if Path(folder).exists() else []
+    left = {p.stem for p in own}
+    shipped = [p for p in gait_files(shipped_folder()) if p.stem not in left]
+    if not shipped:
+        return own, None
+    where = f"the shipped library's ({shipped_folder()}), which {folder} lacks"
+    if not own:
+        return shipped, f"{folder} holds no gait yet: listing {where}"
+    line = f"{folder} holds {len(own)} gait(s), listed first; the {len(shipped)} after them are"
+    return [*own, *shipped], f"{line} {where}"

@@ -11,12 +11,11 @@ from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
-from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, check_whole
 from hsagait.evaluate import evaluate
-from hsagait.gait import check_step_delay, gait_files, load_gait
+from hsagait.gait import check_step_delay, load_gait
 from hsagait.interfaces import NEUTRAL
-from hsagait.library import is_user_folder, locate, shipped_files, shipped_folder, take, user_folder
+from hsagait.library import listing, locate, take, user_folder
 
 Row = tuple[str, tuple[float, float, float] | None, float]
 
@@ -130,7 +129,8 @@ def gaits(
     folder (config files.gaits_dir) is listed with the shipped library's gaits it lacks."""
     config = common.resolve_config(ctx)
     folder = user_folder(config) if folder is None else folder
-    files = listed_files(folder, config)
+    files, line = listing(folder, config)
+    common.print_notes([] if line is None else [line])
     rows: list[Row] = []
     forms: list[str] = []
     sources: list[str] = []
@@ -193,26 +193,6 @@ def gaits(
         common.err_console.print(f"error: {problem}", markup=False, soft_wrap=True)
     if problems:
         raise typer.Exit(1)
-
-
-def listed_files(folder: Path, config: RobotConfig) -> list[Path]:
-    """The gait files ``hsagait gaits`` lists: the folder's; for the user's gaits folder (which
-    may not exist yet) also the shipped gaits it lacks, in one line saying so."""
-    if not is_user_folder(folder, config):
-        return gait_files(folder)
-    own = gait_files(folder) if folder.exists() else []
-    shipped = shipped_files(exclude=(p.stem for p in own))
-    if shipped:
-        where = f"the shipped library's ({shipped_folder()}), which {folder} lacks"
-        common.print_notes(
-            [
-                f"{folder} holds no gait yet: listing {where}"
-                if not own
-                else f"{folder} holds {len(own)} gait(s), listed first; the {len(shipped)} "
-                f"after them are {where}"
-            ]
-        )
-    return [*own, *shipped]
 
 
 def register(app: typer.Typer) -> None:
