@@ -17,6 +17,7 @@ from hsagait.cli import common
 from hsagait.config import RobotConfig
 from hsagait.errors import TraceError
 from hsagait.fileio import check_output_path
+from hsagait.library import user_folder
 from hsagait.rig import Rig
 from hsagait.trace import TraceInterrupted, TraceResult, TraceStopped, load_library
 from hsagait.trace.controllers import CONTROLLERS, PAPER, PREDICTIVE, check_path_for, trace
@@ -53,7 +54,12 @@ trace_app = typer.Typer(
 OPEN_LOOP_OPTION = typer.Option(
     False, "--open-loop", help="Play a sequence planned from stored velocities, no feedback."
 )
-GAITS_OPTION = typer.Option(Path("gaits"), "--gaits", help="Folder of the six library gaits.")
+GAITS_OPTION = typer.Option(
+    None,
+    "--gaits",
+    help="Folder of the six library gaits (default: config files.gaits_dir, gaits, and the "
+    "shipped library for those it lacks).",
+)
 LOG_OPTION = typer.Option(None, "--log", help="Pose log CSV (default: trace-<name>.csv).")
 PLOT_OPTION = typer.Option(None, "--plot", help="Target vs actual PNG (default: trace-<name>.png).")
 TOLERANCE_OPTION = typer.Option(
@@ -107,7 +113,7 @@ class _Options:
 
     open_loop: bool
     plan: str | None
-    gaits: Path
+    gaits: Path | None
     log: Path | None
     plot: Path | None
     tolerance: tuple[float, float, float] | None
@@ -122,7 +128,7 @@ class _Options:
 
 
 def _library(
-    gaits: Path,
+    gaits: Path | None,
     config: RobotConfig,
     needed: tuple[str, ...],
     ignore_online: bool,
@@ -130,7 +136,12 @@ def _library(
     """The library gaits the trace needs; a missing one names the command that makes it.
     Says which velocities come from online estimates and which gaits have drifted."""
     try:
-        library = load_library(gaits, config, needed, online=not ignore_online)
+        library = load_library(
+            user_folder(config) if gaits is None else gaits,
+            config,
+            needed,
+            online=not ignore_online,
+        )
         common.print_notes(library.notes(config).lines())
         return library
     except MissingGait as exc:
@@ -312,7 +323,7 @@ def _report_interrupt(
 def _options(
     open_loop: bool = OPEN_LOOP_OPTION,
     plan: str | None = PLAN_OPTION,
-    gaits: Path = GAITS_OPTION,
+    gaits: Path | None = GAITS_OPTION,
     log: Path | None = LOG_OPTION,
     plot: Path | None = PLOT_OPTION,
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
@@ -425,7 +436,7 @@ def goto_cmd(
     theta: float | None = typer.Option(
         None, "--theta", help="Target heading (rad, counter-clockwise from table x)."
     ),
-    gaits: Path = GAITS_OPTION,
+    gaits: Path | None = GAITS_OPTION,
     log: Path | None = typer.Option(None, "--log", help="Pose log CSV (default: goto.csv)."),
     plot: Path | None = typer.Option(None, "--plot", help="Path PNG (default: goto.png)."),
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
