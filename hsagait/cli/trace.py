@@ -135,13 +135,9 @@ def _library(
 ) -> GaitLibrary:
     """The library gaits the trace needs; a missing one names the command that makes it.
     Says which velocities come from online estimates and which gaits have drifted."""
+    gaits = user_folder(config) if gaits is None else gaits
     try:
-        library = load_library(
-            user_folder(config) if gaits is None else gaits,
-            config,
-            needed,
-            online=not ignore_online,
-        )
+        library = load_library(gaits, config, needed, online=not ignore_online)
         common.print_notes(library.notes(config).lines())
         return library
     except MissingGait as exc:
