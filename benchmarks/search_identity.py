@@ -22,9 +22,9 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from search_quality import _config, method_gait  # noqa: E402
+from search_quality import _config, method_gait
 
-from hsagait.reward import PRESETS, preset  # noqa: E402
+from hsagait.reward import PRESETS, preset
 
 Job = tuple[int, str, str, int, int]
 

@@ -41,7 +41,7 @@ from hsagait.gait import neutral_pairs
 from hsagait.reward import preset
 from hsagait.rig import Rig
 from hsagait.search import SearchEvent, SearchPlan, run_search
-from hsagait.search.methods import METHODS, MODEL, MethodSettings
+from hsagait.search.methods import METHODS, MODEL
 from hsagait.view import View, wrap_rig
 
 
@@ -97,7 +97,7 @@ def run(
         settle_time=config.search.settle_time,
         start=neutral_pairs(config),
         rounds=1,
-        method=MethodSettings(method),
+        method=method,
         legs=config.legs,
         primitives=config.primitive_names,
         out=tmp / "forward.yaml",

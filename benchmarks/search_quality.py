@@ -56,8 +56,9 @@ from hsagait.gait import Pair, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset
 from hsagait.search import search
 from hsagait.search.hints import folder_hints
-from hsagait.search.methods import MODEL, PAPER, MethodSettings, run_method
+from hsagait.search.methods import MODEL, PAPER, evaluations, run_method
 from hsagait.search.run import RigEvaluator
+from hsagait.search.settings import RunSettings, SearchSettings
 
 ORDERS = ("ABCD", "DCBA", "BADC", "CDAB")
 LIBRARY = Path(__file__).resolve().parent.parent / "gaits"
@@ -150,12 +151,12 @@ def method_gait(
     settled)."""
     ev = _evaluator(config, reward, _cycles(config, reward), aged)
     hints = library_hints(config, reward) if method == HINTED else ()
-    settings = MethodSettings(MODEL if method == HINTED else method, seed=seed, hints=hints)
-    result = run_method(
-        settings, ev, config.primitive_names, neutral_pairs(config), config.legs, rounds=rounds
-    )
-    budget = settings.evaluations(config.primitive_names, config.legs, rounds)
-    return result.pairs, result.evaluations / budget
+    settings = SearchSettings.defaults(
+        config, reward, rounds=rounds, method=MODEL if method == HINTED else method,
+        method_seed=seed, hints=hints,
+    )  # fmt: skip
+    result = run_method(settings, ev)
+    return result.pairs, result.evaluations / evaluations(settings)
 
 
 def rounds_of(
@@ -385,7 +386,7 @@ def main() -> None:
         preset(p)  # refuse unknown names before any work
     for m in methods:
         if m not in ("random", HINTED):
-            MethodSettings(m).check()
+            RunSettings(method=m).check()
     if HINTED in methods:
         found = (library_gait(load_config(search_cwd=False), p)[1] for p in presets)
         own = {seed for seed in found if seed is not None}

@@ -37,8 +37,9 @@ from hsagait.factory import make_sim_rig
 from hsagait.gait import Gait, describe_pairs, gait_from_pairs, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, preset
 from hsagait.search import search
-from hsagait.search.methods import MethodSettings, run_method
+from hsagait.search.methods import DEFAULT_METHOD, run_method
 from hsagait.search.run import RigEvaluator
+from hsagait.search.settings import SearchSettings
 from hsagait.sim import servo as servos
 from hsagait.trace.library import GAIT_AXES
 
@@ -103,20 +104,15 @@ def searched(config: RobotConfig, name: str, rounds: int, delay: float) -> list[
 
 def searched_default(config: RobotConfig, name: str, delay: float) -> Gait:
     """The gait the default method (docs/search.md, from scratch) finds at Algorithm 1's budget."""
-    result = run_method(
-        MethodSettings(), _evaluator(config, name, delay), config.primitive_names,
-        neutral_pairs(config), config.legs,
-    )  # fmt: skip
+    settings = SearchSettings.defaults(config, preset(name), step_delay=delay)
+    result = run_method(settings, _evaluator(config, name, delay))
     return gait_from_pairs(config, result.pairs, name=name)
 
 
 def turn_method_section(configs: list[RobotConfig], r1: dict) -> None:
     """The turn presets' purity with the default search method beside Algorithm 1's."""
     n = len(configs)
-    print(
-        f"-- turns with the default search method ({MethodSettings().name}, 0.1 s steps) "
-        + "-" * 30
-    )
+    print(f"-- turns with the default search method ({DEFAULT_METHOD}, 0.1 s steps) " + "-" * 30)
     for k, name in enumerate(("turn-left", "turn-right")):
         alg1 = [pair[k].turn_ratio for pair in r1["turn"]]
         ms = [measure(c, searched_default(c, name, 0.1), 0.1) for c in configs]

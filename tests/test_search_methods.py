@@ -7,7 +7,6 @@ import dataclasses
 import json
 import re
 from pathlib import Path
-from types import SimpleNamespace
 
 import pytest
 
@@ -19,32 +18,30 @@ from hsagait.reward import preset
 from hsagait.search import SearchPlan, run_search
 from hsagait.search.log import LogHeader, read_log
 from hsagait.search.methods import (
-    ANCHORED,
-    CONFIRMED,
     METHODS,
     MODEL,
     PAPER,
     RACE,
     RACE_BLOCK,
     RACE_BLOCKS,
-    SETTLED,
-    SINGLE,
-    MethodSettings,
+    attempts,
     model_search,
     restarted_search,
 )
-from hsagait.search.plan import RunSettings, new_plans, parse_budget, resume_plan
+from hsagait.search.plan import new_plans, resume_plan
+from hsagait.search.settings import RunSettings, SearchSettings, parse_budget
 from tests.search_fakes import header_only_log, transition_rig
 from tests.test_search_cli import FAST, one_line_error, run
 
 
-def make_plan(tmp: Path, config, method: MethodSettings) -> SearchPlan:  # type: ignore[no-untyped-def]
+def make_plan(tmp: Path, config, **method) -> SearchPlan:  # type: ignore[no-untyped-def]
+    """A plan for the fake robot; ``method``: the method's settings (method, method_seed, ...)."""
     (tmp / "gaits").mkdir(parents=True, exist_ok=True)
     return SearchPlan(
         reward=preset("forward"), cycles=1, step_delay=0.1, settle_time=0.0,
-        start=neutral_pairs(config), rounds=1, legs=config.legs,
-        primitives=config.primitive_names, out=tmp / "gaits" / "forward.yaml",
-        log=tmp / "logs" / "forward.jsonl", measure_cycles=2, measure_repeats=2, method=method,
+        start=neutral_pairs(config), legs=config.legs, primitives=config.primitive_names,
+        out=tmp / "gaits" / "forward.yaml", log=tmp / "logs" / "forward.jsonl",
+        **{"measure_cycles": 2, "measure_repeats": 2, **method},
     )  # fmt: skip
 
 
@@ -84,9 +81,8 @@ def test_the_model_search_finds_the_optimum_of_a_separable_reward(config) -> Non
 
 def test_a_settled_search_stops_when_a_pass_only_measures_its_gait_again(config) -> None:  # type: ignore[no-untyped-def]
     """A noiseless reward with one best gait: once a pass over the eight leg steps measures
-    no new gait and changes nothing, the settled rule stops (every next pass would measure
-    the same gait again); the anchored rule spends the whole budget on those passes and
-    returns the same gait."""
+    no new gait and changes nothing, the search stops (every next pass would measure the
+    same gait again)."""
     names = config.primitive_names
     best = {leg: ("extend", "contract") for leg in config.legs}
 
@@ -102,10 +98,6 @@ def test_a_settled_search_stops_when_a_pass_only_measures_its_gait_again(config)
     assert settled.pairs == best and settled.evaluations == len(tried) < 300
     passes = 2 * len(config.legs)
     assert all(t == best for t in tried[-passes:])  # the settling pass: the gait again only
-    full = model_search(
-        reward, names, neutral_pairs(config), config.legs, budget=300, seed=0, sweep=ANCHORED
-    )
-    assert full.evaluations == 300 and full.pairs == settled.pairs
     # the budget still bounds it: a budget that ends before it settles is spent whole
     short = model_search(reward, names, neutral_pairs(config), config.legs, budget=40, seed=0)
     assert short.evaluations == 40
@@ -146,10 +138,9 @@ def _counted(scores):  # type: ignore[no-untyped-def]
 
 
 def test_the_anchored_refinement_starts_from_a_gait_measured_twice(config) -> None:  # type: ignore[no-untyped-def]
-    """A hint scores 3 once, -3 ever after; another scores 1 always. With the anchored rule
-    the best explored gait is measured again before the refinement starts from it, and the
-    steady one is where the refinement starts and ends; the confirmed rule starts from the
-    lucky one and never gets back (0 around it beats its mean)."""
+    """A hint scores 3 once, -3 ever after; another scores 1 always. The best explored gait
+    is measured again before the refinement starts from it, and the steady one is where the
+    refinement starts and ends."""
     names = config.primitive_names
     start = neutral_pairs(config)
     freak = {leg: ("extend", "contract") for leg in config.legs}
@@ -170,12 +161,6 @@ def test_the_anchored_refinement_starts_from_a_gait_measured_twice(config) -> No
     last = events[-1]
     assert last.best_pairs == steady and last.best_reward == 1.0
     assert last.best_spread == 0.0 and last.best_count >= 2
-    reward, tried = _counted(scores)
-    old = model_search(
-        reward, names, start, config.legs, budget=40, seed=0, hints=(freak, steady),
-        sweep=CONFIRMED,
-    )  # fmt: skip
-    assert tried[20] == freak and old.pairs != steady
 
 
 def _fading(config, leg: str):  # type: ignore[no-untyped-def]
@@ -191,33 +176,27 @@ def test_the_anchored_refinement_goes_back_to_a_better_gait_measured_twice(confi
     """The start gait scores 1 always; its neighbour (leg A's first step changed) scores 3
     twice, then -10. The first sweep takes the neighbour (confirmed), the second finds it
     fading and moves on to a gait scoring 0; the third sweep starts from the start gait
-    again (measured four times, mean 1), where the confirmed rule stays at 0."""
+    again (measured four times, mean 1)."""
     names, start, _, scores = _fading(config, "A")
     reward, _ = _counted(scores)
     result = model_search(reward, names, start, config.legs, budget=50, seed=0)
     assert result.pairs == start and result.reward == 1.0
-    reward, _ = _counted(scores)
-    old = model_search(reward, names, start, config.legs, budget=50, seed=0, sweep=CONFIRMED)
-    assert old.pairs != start and old.pairs["A"][0] == names[3]
 
 
 def test_the_anchored_result_is_the_best_gait_measured_twice_when_the_budget_ends(config) -> None:  # type: ignore[no-untyped-def]
     """The start gait scores 1 always; its neighbour (leg D's first step changed) 3 twice,
     then -10. The first pass's D step 0 sweep takes the neighbour; the budget (110) ends in
     the pass's last step (D step 1), whose sweep measured the neighbour at -10 first: no next
-    sweep goes back, so the result is the start gait (mean 1 over many measurements), where
-    the confirmed rule, and the anchored one before this check, returned the neighbour."""
+    sweep goes back, so the result is the start gait (mean 1 over many measurements), not
+    the neighbour the pass ended on."""
     names, start, fading, scores = _fading(config, "D")
     reward, tried = _counted(scores)
     result = model_search(reward, names, start, config.legs, budget=110, seed=0)
     assert sum(t == fading for t in tried) == 3  # taken, then measured at -10
     assert result.pairs == start and result.reward == 1.0
-    reward, _ = _counted(scores)
-    old = model_search(reward, names, start, config.legs, budget=110, seed=0, sweep=CONFIRMED)
-    assert old.pairs == fading
 
 
-def _lucky_sweep(config, sweep: str, steady: bool, budget: int = 20):  # type: ignore[no-untyped-def]
+def _lucky_sweep(config, steady: bool, budget: int = 20):  # type: ignore[no-untyped-def]
     """A model search from all-neutral over a flat reward (0) where one gait, leg A's first
     step changed to the fourth primitive, scores 1 at first and then 1 (``steady``) or -10:
     the first sweep (leg A, step 0) finds it, the confirmation measures it again."""
@@ -231,81 +210,147 @@ def _lucky_sweep(config, sweep: str, steady: bool, budget: int = 20):  # type: i
         first = sum(1 for t in tried if t == lucky) == 1
         return Scored(1.0 if pairs == lucky and (first or steady) else -10.0 * (pairs == lucky))
 
-    # 10 explored (the start gait first: the best, as nothing random beats it), then A step
-    # 0's sweep (evaluations 10-16), the confirmation (17), two more
-    result = model_search(
-        reward, names, start, config.legs, budget=budget, seed=0, sweep=sweep
-    )  # fmt: skip
+    # 10 explored (the start gait first: the best, as nothing random beats it), the start
+    # gait measured again (10: the anchor), then A step 0's sweep (evaluations 11-17: the
+    # lucky gait 14), the confirmation (18), one more
+    result = model_search(reward, names, start, config.legs, budget=budget, seed=0)
     return result, tried, start, lucky
 
 
 def test_a_sweeps_winner_is_measured_again_before_it_replaces_the_current_choice(config) -> None:  # type: ignore[no-untyped-def]
-    result, tried, start, lucky = _lucky_sweep(config, CONFIRMED, steady=False)
-    assert tried[0] == tried[10] == start and tried[17] == lucky  # its winner, measured again
-    assert sum(t == lucky for t in tried) == 2
+    result, tried, start, lucky = _lucky_sweep(config, steady=False)
+    assert tried[0] == tried[10] == tried[11] == start and tried[14] == tried[18] == lucky
+    assert sum(t == lucky for t in tried) == 2  # its winner, measured again
     assert result.pairs["A"] == start["A"]  # its mean (-4.5) lost to the current one's (0)
-    steady, tried, _, lucky = _lucky_sweep(config, CONFIRMED, steady=True)
-    assert tried[17] == lucky and steady.pairs["A"] == lucky["A"]  # a real gain is taken
+    steady, tried, _, lucky = _lucky_sweep(config, steady=True)
+    assert tried[18] == lucky and steady.pairs["A"] == lucky["A"]  # a real gain is taken
 
 
 def test_a_winner_the_budget_leaves_no_evaluation_to_confirm_is_not_taken(config) -> None:  # type: ignore[no-untyped-def]
-    """Budget 14: 7 explored, then the sweep of leg A's step 0 ends on the last evaluation, so
-    its winner (a real gain here) cannot be measured again and the current choice stays.
-    Budget 16 (8 explored, the sweep, one left): the confirmation measures it and it is taken."""
-    cut, tried, start, lucky = _lucky_sweep(config, CONFIRMED, steady=True, budget=14)
-    assert len(tried) == 14 and tried[7] == start and sum(t == lucky for t in tried) == 1
+    """Budget 16: 8 explored, the anchor, then the sweep of leg A's step 0 ends on the last
+    evaluation, so its winner (a real gain here) cannot be measured again and the current
+    choice stays. Budget 17 (one left): the confirmation measures it and it is taken."""
+    cut, tried, start, lucky = _lucky_sweep(config, steady=True, budget=16)
+    assert len(tried) == 16 and tried[8] == start and sum(t == lucky for t in tried) == 1
     assert cut.pairs == start
-    room, tried, _, lucky = _lucky_sweep(config, CONFIRMED, steady=True, budget=16)
-    assert tried[15] == lucky and room.pairs["A"] == lucky["A"]
-
-
-def test_without_confirmation_one_lucky_sweep_measurement_decides(config) -> None:  # type: ignore[no-untyped-def]
-    """The rule of the logs written before the confirmation (their header has no 'sweep'),
-    kept so that such a log resumes as it started."""
-    result, tried, _, lucky = _lucky_sweep(config, SINGLE, steady=False)
-    # taken on its one lucky score; measured next as the current gait of step 1's sweep
-    assert tried[17] == lucky and result.pairs["A"][0] == lucky["A"][0]
+    room, tried, _, lucky = _lucky_sweep(config, steady=True, budget=17)
+    assert tried[16] == lucky and room.pairs["A"] == lucky["A"]
 
 
 def test_a_sweep_judges_a_gait_measured_before_by_its_mean(config) -> None:  # type: ignore[no-untyped-def]
-    """The flat reward of the lucky sweep, budget 130: after 65 explored, the first sweep over
-    the eight leg steps measures every neighbour of the start gait (7 x 8, and the lucky
-    gait's confirmation: 65-121); the second meets only gaits measured before, so it
-    measures just the current gait, once a step (122-129)."""
-    result, tried, start, _ = _lucky_sweep(config, CONFIRMED, steady=False, budget=130)
+    """The flat reward of the lucky sweep, budget 130: after 65 explored and the anchor, the
+    first sweep over the eight leg steps measures every neighbour of the start gait (7 x 8,
+    and the lucky gait's confirmation: 66-121); the second meets only gaits measured
+    before, so it measures just the current gait, once a step (122-129)."""
+    result, tried, start, _ = _lucky_sweep(config, steady=False, budget=130)
     assert len(tried) == 130 and tried[122:] == [start] * 8 and result.pairs == start
 
 
-def test_the_log_header_records_the_sweep_rule_and_old_logs_read_without_it(
-    tmp_path: Path,
-    config,  # type: ignore[no-untyped-def]
-) -> None:
-    plan = make_plan(tmp_path, config, MethodSettings(MODEL))
-    data = plan.header(rig_identity(config), config).to_json()
-    assert data["sweep"] == SETTLED
-    assert LogHeader.from_json(data, "log").sweep == SETTLED
-    anchored = LogHeader.from_json({**data, "sweep": ANCHORED}, "log")  # 2026-12-21
-    log = SimpleNamespace(header=anchored, path=tmp_path / "anchored.jsonl")
-    assert SearchPlan.from_log(log).method.sweep == ANCHORED  # type: ignore[arg-type]
-    old = LogHeader.from_json({k: v for k, v in data.items() if k != "sweep"}, "log")
-    assert old.sweep == SINGLE
-    log = SimpleNamespace(header=old, path=tmp_path / "old.jsonl")
-    assert SearchPlan.from_log(log).method.sweep == SINGLE  # type: ignore[arg-type]
-    confirmed = LogHeader.from_json({**data, "sweep": CONFIRMED}, "log")  # 2026-12-18 .. 21
-    log = SimpleNamespace(header=confirmed, path=tmp_path / "confirmed.jsonl")
-    assert SearchPlan.from_log(log).method.sweep == CONFIRMED  # type: ignore[arg-type]
+def test_the_log_header_is_the_settings_field_by_field(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    """Format 2: every setting under its field name, read back equal; no sweep rule."""
+    plan = make_plan(tmp_path, config, method=MODEL, method_seed=4, hints=(neutral_pairs(config),))
+    header = plan.header(rig_identity(config), config)
+    data = json.loads(json.dumps(header.to_json()))
+    assert data["format"] == 2 and "sweep" not in data and data["restart"] is True
+    settings = {f.name for f in dataclasses.fields(SearchSettings)}
+    assert settings <= set(data) and data["method_seed"] == 4
+    assert LogHeader.from_json(data, "log") == header
+    assert LogHeader.from_json(data, "log").settings() == plan.settings()
     with pytest.raises(SearchError) as bad:
-        LogHeader.from_json({**data, "sweep": "greedy"}, "logs/x.jsonl")
-    assert str(bad.value) == (
-        "logs/x.jsonl: header field 'sweep' is 'greedy'; allowed: settled, anchored, confirmed, "
-        "single"
+        LogHeader.from_json({**data, "restart": "yes"}, "logs/x.jsonl")
+    assert str(bad.value) == "logs/x.jsonl: header field 'restart' is 'yes'; allowed: true, false"
+    with pytest.raises(SearchError, match="header field 'cycles' is 'many'; expected a whole"):
+        LogHeader.from_json({**data, "cycles": "many"}, "log")
+    with pytest.raises(SearchError, match="incomplete or invalid \\(no field 'cycles'\\)"):
+        LogHeader.from_json({k: v for k, v in data.items() if k != "cycles"}, "log")
+
+
+def _format_1(log: Path, **change) -> Path:  # type: ignore[no-untyped-def]
+    """``log`` rewritten as the format-1 hsagait wrote it (its header's 'sweep' and
+    'restart' as given in ``change``; None: left out)."""
+    lines = log.read_text().splitlines()
+    head = {**json.loads(lines[0]), "format": 1, "sweep": "settled"} | change
+    head = {k: v for k, v in head.items() if v is not None}
+    log.write_text("\n".join([json.dumps(head), *lines[1:]]) + "\n")
+    return log
+
+
+def test_a_format_1_log_of_the_current_rule_is_migrated_and_resumes(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    reference = run_search(transition_rig(), make_plan(tmp_path / "ref", config, method_seed=1))
+    plan = make_plan(tmp_path / "cut", config, method_seed=1)
+    with pytest.raises(KeyboardInterrupt):
+        run_search(transition_rig(interrupt_at=150), plan)
+    log = read_log(_format_1(plan.log))
+    assert log.legacy is None and log.header.restart is True
+    outcome = run_search(transition_rig(), SearchPlan.from_log(log), resume=log)
+    assert outcome.result.pairs == reference.result.pairs and outcome.replay_mismatches == 0
+    assert [e["reward"] for e in evaluations(plan.log)] == [
+        e["reward"] for e in evaluations(reference.log)
+    ]
+
+
+@pytest.mark.parametrize(
+    ("change", "why"),
+    [
+        ({"sweep": "anchored"}, "the model's 'anchored' refinement rule"),
+        ({"sweep": None}, "the model's 'single' refinement rule"),  # before the field: the first
+        ({"sweep": "confirmed"}, "the model's 'confirmed' refinement rule"),
+        ({"restart": None}, "the model without restarts"),
+    ],
+)
+def test_a_format_1_log_of_a_retired_rule_reads_but_is_refused_for_resume(
+    tmp_path: Path,
+    config,
+    monkeypatch,
+    change: dict,
+    why: str,  # type: ignore[no-untyped-def]
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    plan = make_plan(tmp_path, config)
+    with pytest.raises(KeyboardInterrupt):
+        run_search(transition_rig(interrupt_at=60), plan)
+    log = read_log(_format_1(plan.log, **change))
+    assert log.legacy == why
+    assert log.header.method == MODEL and len(log.evaluations) > 0  # plot and view read it
+    expected = (
+        f"{plan.log}: a search of an older hsagait (log format 1: {why}) that this one no "
+        "longer runs, so it cannot be resumed; start a new search: hsagait search --reward "
+        f"forward --out {plan.out}"
     )
-    # a log from before the mirror images names its one hint file in 'hint_source'
+    with pytest.raises(SearchError) as refused:
+        SearchPlan.from_log(log)
+    assert str(refused.value) == expected
+    with pytest.raises(SearchError) as refused:
+        resume_plan(config, plan.log, rig_identity)
+    assert str(refused.value) == expected
+    plan.out.write_text("gait\n")  # a gait there: refine it, says the line
+    line = one_line_error(run("search", "--resume", str(plan.log)), "cannot be resumed")
+    assert line == f"error: {expected}, or refine the gait there: hsagait refine {plan.out}"
+
+
+def test_format_1_headers_read_as_they_were_written(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
+    """A log from before methods: Algorithm 1 (resumable: it has no rule); one from before
+    the mirror images names its one hint file in 'hint_source'; an unknown rule is refused."""
+    data = make_plan(tmp_path, config).header(rig_identity(config), config).to_json()
+    data = {k: v for k, v in data.items() if k not in ("method", "restart")} | {"format": 1}
+    head = tmp_path / "old.jsonl"
+    head.write_text(json.dumps(data) + "\n")
+    old = read_log(head)
+    assert old.header.method == PAPER and old.legacy is None and old.header.restart is False
     older = {k: v for k, v in data.items() if k != "hint_sources"}
-    assert LogHeader.from_json({**older, "hint_source": "/g/forward.yaml"}, "log").hint_sources == (
-        "/g/forward.yaml",
+    head.write_text(json.dumps({**older, "hint_source": "/g/forward.yaml"}) + "\n")
+    assert read_log(head).header.hint_sources == ("/g/forward.yaml",)
+    head.write_text(json.dumps(older) + "\n")
+    assert read_log(head).header.hint_sources == ()
+    head.write_text(json.dumps({**data, "sweep": "greedy"}) + "\n")
+    with pytest.raises(SearchError) as bad:
+        read_log(head)
+    assert str(bad.value) == (
+        f"{head}: header field 'sweep' is 'greedy'; allowed: settled, anchored, confirmed, single"
     )
-    assert LogHeader.from_json(older, "log").hint_sources == ()
+    head.write_text(json.dumps({**data, "format": 3}) + "\n")
+    with pytest.raises(SearchError, match="format 3 is not supported; this hsagait reads 1 and 2"):
+        read_log(head)
 
 
 @pytest.mark.parametrize("budget", [99, 100, 155, 196])
@@ -318,12 +363,9 @@ def test_a_sweep_cut_short_by_the_budget_never_changes_a_step_blind(config, budg
     def reward(pairs) -> Scored:  # type: ignore[no-untyped-def]
         return Scored(sum(1.0 for leg in pairs if pairs[leg] == start[leg]))
 
-    for sweep in (ANCHORED, SETTLED):  # spends the whole budget / may settle before it
-        result = model_search(
-            reward, names, dict(start), config.legs, budget=budget, seed=0, sweep=sweep
-        )
-        assert result.evaluations == budget if sweep == ANCHORED else result.evaluations <= budget
-        assert result.pairs == start and result.reward == 4.0
+    result = model_search(reward, names, dict(start), config.legs, budget=budget, seed=0)
+    assert result.evaluations <= budget  # it may settle before
+    assert result.pairs == start and result.reward == 4.0
 
 
 @pytest.mark.parametrize("interrupt_at", [2, 40, 350, 587])
@@ -332,9 +374,8 @@ def test_a_model_search_interrupted_then_resumed_equals_uninterrupted(
     config,
     interrupt_at: int,  # type: ignore[no-untyped-def]
 ) -> None:
-    method = MethodSettings(MODEL, seed=1)
-    reference = run_search(transition_rig(), make_plan(tmp_path / "ref", config, method))
-    plan = make_plan(tmp_path / "cut", config, method)
+    reference = run_search(transition_rig(), make_plan(tmp_path / "ref", config, method_seed=1))
+    plan = make_plan(tmp_path / "cut", config, method_seed=1)
     with pytest.raises(KeyboardInterrupt):
         run_search(transition_rig(interrupt_at=interrupt_at), plan)
     log = read_log(plan.log)
@@ -356,7 +397,7 @@ def test_the_budget_is_robot_time(tmp_path: Path, config) -> None:  # type: igno
     assert parse_budget("3m", 0.9) == 200
     plan = new_plans(config, reward="forward", coef=None, settings=RunSettings(budget="50"))[0]
     assert plan.total == 50
-    outcome = run_search(transition_rig(), make_plan(tmp_path, config, plan.method))
+    outcome = run_search(transition_rig(), make_plan(tmp_path, config, budget=plan.budget))
     assert (
         outcome.live_evaluations == 50
         and len(evaluations(tmp_path / "logs" / "forward.jsonl")) == 50
@@ -394,9 +435,7 @@ def test_a_resume_keeps_the_logged_method(tmp_path: Path, config, monkeypatch) -
         "--method paper: the log" in text and "--method model" in text and "drop --method" in text
     )
     resumed = resume_plan(config, log, rig_identity, settings=RunSettings(method=MODEL))
-    assert resumed.plan.method == MethodSettings(MODEL, 2, None)
-    old = header_only_log(tmp_path / "old.jsonl")  # a log from before methods: Algorithm 1
-    assert resume_plan(config, old, rig_identity).plan.method.name == PAPER
+    assert (resumed.plan.method, resumed.plan.method_seed, resumed.plan.budget) == (MODEL, 2, None)
 
 
 def test_the_cli_searches_with_the_model_by_default_and_paper_on_request(
@@ -459,15 +498,15 @@ def test_a_hinted_search_interrupted_then_resumed_equals_uninterrupted(
     explored gaits are measured again (75 explored of 150)."""
     hint = {leg: ("tilt_front", "extend") for leg in config.legs}
     image = {leg: ("tilt_back", "extend") for leg in config.legs}
-    method = MethodSettings(MODEL, seed=1, budget=150, hints=(hint, image))
-    reference = run_search(transition_rig(), make_plan(tmp_path / "ref", config, method))
-    plan = make_plan(tmp_path / "cut", config, method)
+    method = {"method_seed": 1, "budget": 150, "hints": (hint, image)}
+    reference = run_search(transition_rig(), make_plan(tmp_path / "ref", config, **method))
+    plan = make_plan(tmp_path / "cut", config, **method)
     with pytest.raises(KeyboardInterrupt):
         run_search(transition_rig(interrupt_at=interrupt_at), plan)
     log = read_log(plan.log)
     assert log.header.hints == (hint, image)
     resumed = SearchPlan.from_log(log)
-    assert resumed.method == method
+    assert resumed.settings() == plan.settings()
     outcome = run_search(transition_rig(), resumed, resume=log)
     assert outcome.result.pairs == reference.result.pairs and outcome.replay_mismatches == 0
     assert [e["gait"] for e in evaluations(plan.log)] == [
@@ -497,23 +536,23 @@ def test_the_output_files_gait_is_the_default_hint(tmp_path: Path, config, monke
     hinted = plan(reward="forward")
     # its mirror image is the same gait (every leg alike), so it is tried once
     g = f"{tmp_path}/gaits"  # the sources are absolute
-    assert hinted.method.hints == (pairs,) and hinted.hint_sources == (f"{g}/forward.yaml",)
-    assert plan(reward="forward", use_hint=False).method.hints == ()
-    assert plan(reward="forward", settings=RunSettings(method=PAPER)).method.hints == ()
+    assert hinted.hints == (pairs,) and hinted.hint_sources == (f"{g}/forward.yaml",)
+    assert plan(reward="forward", use_hint=False).hints == ()
+    assert plan(reward="forward", settings=RunSettings(method=PAPER)).hints == ()
     # left.yaml was searched for 'right': not left's own hint, but its mirror image is one,
     # and so is the gait turned half a turn (tilt_back becomes tilt_front)
     left = plan(reward="left")
     turned = {leg: ("tilt_front", "extend") for leg in config.legs}
-    assert left.method.hints == (pairs, turned)
+    assert left.hints == (pairs, turned)
     assert left.hint_sources == (f"{g}/left.yaml (mirror)", f"{g}/left.yaml (rotate)")
     # no backward.yaml: forward's gait turned half a turn
     backward = plan(reward="backward")
-    assert backward.method.hints == (turned,)
+    assert backward.hints == (turned,)
     assert backward.hint_sources == (f"{g}/forward.yaml (rotate)",)
     given = plan(reward="backward", hint=Path("gaits/left.yaml"))  # given: that gait only
-    assert given.method.hints == (pairs,) and given.hint_sources == (f"{g}/left.yaml",)
+    assert given.hints == (pairs,) and given.hint_sources == (f"{g}/left.yaml",)
     (tmp_path / "gaits" / "forward.yaml").write_text("legs: [oops\n")
-    assert plan(reward="forward").method.hints == ()  # unreadable: replaced, not a hint
+    assert plan(reward="forward").hints == ()  # unreadable: replaced, not a hint
 
 
 @pytest.mark.parametrize(
@@ -566,11 +605,12 @@ def test_the_cli_says_which_gait_it_tries_first_and_a_resume_keeps_it(
 
 
 def test_attempts_are_whole_rounds_of_the_model_with_restarts(config) -> None:  # type: ignore[no-untyped-def]
-    names, legs = config.primitive_names, config.legs
-    model = MethodSettings(MODEL)
-    assert [model.attempts(names, legs, b) for b in (1, 196, 391, 392, 588)] == [1, 1, 1, 2, 3]
-    assert MethodSettings(MODEL, restart=False).attempts(names, legs, 588) == 1
-    assert MethodSettings(PAPER).attempts(names, legs, 588) == 1
+    model = SearchSettings.defaults(config, preset("forward"))
+    budgets = (1, 196, 391, 392, 588)
+    assert [attempts(dataclasses.replace(model, budget=b)) for b in budgets] == [1, 1, 1, 2, 3]
+    assert attempts(dataclasses.replace(model, rounds=3)) == 3
+    assert attempts(dataclasses.replace(model, budget=588, restart=False)) == 1
+    assert attempts(dataclasses.replace(model, rounds=3, method=PAPER)) == 1
 
 
 @pytest.mark.parametrize("kind_to", ["first", "second"])
@@ -596,7 +636,7 @@ def test_restarts_race_their_results_instead_of_trusting_their_means(
         inflated = len(played) <= 30 if kind_to == "first" else 30 < len(played) <= 60
         return Scored(value[json.dumps(dict(pairs), sort_keys=True)] + 10.0 * inflated)
 
-    def attempt(evaluate, primitives, start, legs, *, budget, seed, observer, hints, sweep):  # type: ignore[no-untyped-def]
+    def attempt(evaluate, primitives, start, legs, *, budget, seed, observer, hints):  # type: ignore[no-untyped-def]
         from hsagait.search.algorithm import RoundResult, SearchEvent, SearchResult
 
         gait = found[len(calls)]
@@ -639,8 +679,7 @@ def test_a_restarted_search_interrupted_then_resumed_equals_uninterrupted(
 ) -> None:
     """Two rounds of the model: two attempts and the race, logged with their rounds; cut in
     either attempt or in the race, a resume gives the same gait and the same log."""
-    method = MethodSettings(MODEL, seed=1)
-    plan = dataclasses.replace(make_plan(tmp_path / "ref", config, method), rounds=2)
+    plan = make_plan(tmp_path / "ref", config, method_seed=1, rounds=2)
     reference = run_search(transition_rig(), plan)
     logged = evaluations(reference.log)
     rounds = [e["round"] for e in logged]
@@ -661,7 +700,7 @@ def test_a_restarted_search_interrupted_then_resumed_equals_uninterrupted(
             steps += 1 + (round((cut_run["end"][3] - cut_run["start"][3]) / 0.1) if cut_run else 0)
         if seen == rounds.index(first) + 8:
             break
-    cut = dataclasses.replace(make_plan(tmp_path / "cut", config, method), rounds=2)
+    cut = make_plan(tmp_path / "cut", config, method_seed=1, rounds=2)
     with pytest.raises(KeyboardInterrupt):
         run_search(transition_rig(interrupt_at=steps + 1), cut)
     log = read_log(cut.log)
@@ -672,15 +711,3 @@ def test_a_restarted_search_interrupted_then_resumed_equals_uninterrupted(
     assert [[e[f] for f in fields] for e in evaluations(cut.log)] == [
         [e[f] for f in fields] for e in logged
     ]
-
-
-def test_the_log_header_records_restarts_and_old_logs_run_without(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]
-    plan = make_plan(tmp_path, config, MethodSettings(MODEL))
-    data = plan.header(rig_identity(config), config).to_json()
-    assert data["restart"] is True and LogHeader.from_json(data, "log").restart is True
-    old = LogHeader.from_json({k: v for k, v in data.items() if k != "restart"}, "log")
-    log = SimpleNamespace(header=old, path=tmp_path / "old.jsonl")
-    assert SearchPlan.from_log(log).method.restart is False  # type: ignore[arg-type]
-    with pytest.raises(SearchError) as bad:
-        LogHeader.from_json({**data, "restart": "yes"}, "logs/x.jsonl")
-    assert str(bad.value) == "logs/x.jsonl: header field 'restart' is 'yes'; allowed: true, false"

@@ -15,7 +15,7 @@ from hsagait.gait import gait_files, load_gait, neutral_pairs
 from hsagait.interfaces import Pose
 from hsagait.reward import preset
 from hsagait.search.log import InterruptedRecord, WorkspaceRecord, read_log
-from hsagait.search.methods import PAPER, MethodSettings
+from hsagait.search.methods import PAPER
 from hsagait.search.plan import SearchPlan
 from hsagait.search.run import RigEvaluator, SearchOutcome, run_search
 from hsagait.workspace import WorkspaceError, WorkspacePause
@@ -38,7 +38,7 @@ def make_plan(tmp: Path, config, *, name: str = "forward", rounds: int = 1, **kw
         log=tmp / "logs" / f"{name}.jsonl",
         measure_cycles=2,
         measure_repeats=2,
-        method=MethodSettings(PAPER),  # Algorithm 1 (the model search has tests of its own)
+        method=PAPER,  # Algorithm 1 (the model search has tests of its own)
     )
     fields.update(kw)
     return SearchPlan(**fields)  # type: ignore[arg-type]

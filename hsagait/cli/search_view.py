@@ -25,7 +25,7 @@ from hsagait.cli import common
 from hsagait.cli.play import velocity_table
 from hsagait.config import RobotConfig
 from hsagait.search import SearchEvent, SearchOutcome, SearchPlan
-from hsagait.search.methods import MODEL, PAPER, RACE, SETTLED
+from hsagait.search.methods import MODEL, PAPER, RACE
 from hsagait.view import View
 from hsagait.workspace import WorkspacePause
 
@@ -59,7 +59,7 @@ def heading(plan: SearchPlan) -> None:
     """What is about to run (and the output folders made for it)."""
     for folder in plan.created:
         common.note_created(folder)
-    most = "at most " if plan.method.sweep == SETTLED and plan.method.name == MODEL else ""
+    most = "at most " if plan.method == MODEL else ""  # the model stops once settled
     restarts = f" ({plan.attempts} attempts, then a race of their results)" * (plan.attempts > 1)
     common.console.print(
         f"{plan.command} {plan.reward.describe()}: {most}{plan.total} "
@@ -110,7 +110,7 @@ def stopped(word: str, log: Path | None, invocation: Invocation) -> None:
 
 def progress_parts(plan: SearchPlan) -> int:
     """What the progress line counts: Algorithm 1's rounds, or the model's attempts."""
-    return plan.rounds if plan.method.name == PAPER else plan.attempts
+    return plan.rounds if plan.method == PAPER else plan.attempts
 
 
 class SearchProgress:
@@ -226,7 +226,7 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
             f"(best during the search {outcome.result.reward:+.4f})"
         )
     done = outcome.live_evaluations + outcome.from_log
-    if plan.method.name == MODEL and done < plan.total:
+    if plan.method == MODEL and done < plan.total:
         left = plan.total - done
         why = (
             "a pass over every leg step measured no new gait and changed nothing"

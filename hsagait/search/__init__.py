@@ -27,8 +27,9 @@ from hsagait.search.algorithm import (
     tree_search,
 )
 from hsagait.search.log import SearchLog, read_log
-from hsagait.search.plan import RunSettings, SearchPlan, new_plans, refine_plan, resume_plan
+from hsagait.search.plan import SearchPlan, new_plans, refine_plan, resume_plan
 from hsagait.search.run import KeptExisting, SearchOutcome, lock_outputs, run_presets, run_search
+from hsagait.search.settings import RunSettings, SearchSettings
 
 __all__ = [
     "KeptExisting",
@@ -40,6 +41,7 @@ __all__ = [
     "SearchOutcome",
     "SearchPlan",
     "SearchResult",
+    "SearchSettings",
     "candidate_order",
     "evaluations_per_round",
     "lock_outputs",

@@ -13,21 +13,21 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import MISSING, dataclass, fields
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, ClassVar, TextIO
+from typing import Any, ClassVar, TextIO, get_type_hints
 
 from hsagait.config import RobotConfig
 from hsagait.errors import SearchError
 from hsagait.gait import Pair, Velocity
 from hsagait.interfaces import Pose
-from hsagait.reward import Reward, reward_from_dict
+from hsagait.reward import PRESETS, Reward, preset, reward_from_dict
 from hsagait.rig import RigIdentity
-from hsagait.search.methods import DEFAULT_SWEEP, SINGLE, SWEEPS
+from hsagait.search.settings import PAPER, SearchSettings
 
-LOG_FORMAT = 1
+LOG_FORMAT = 2  # 1: until 2026-12-22 (read, and resumed when upgrade() allows)
 LOG_KIND = "hsagait-search-log"
 Pairs = dict[str, Pair]
 
@@ -77,39 +77,20 @@ def pairs_to_json(pairs: Mapping[str, Pair]) -> dict[str, list[str]]:
     return {leg: [p[0], p[1]] for leg, p in pairs.items()}
 
 
-@dataclass(frozen=True)
-class LogHeader:
-    """Everything needed to resume: what is searched, on which robot, with which parameters."""
+@dataclass(frozen=True, kw_only=True)
+class LogHeader(SearchSettings):
+    """Everything needed to resume: the search's settings, and where and when they ran.
 
-    reward: Reward
+    Its JSON is the settings' and these fields, field by field (:func:`encode` and
+    :func:`decode` by each field's type), so a new setting is logged and read back as it is.
+    """
+
     robot: str
     seed: int | None
     config_fingerprint: str
-    cycles: int
-    step_delay: float
-    settle_time: float
-    start: Pairs
-    rounds: int
-    legs: tuple[str, ...]
-    primitives: tuple[str, ...]
-    out: str
-    command: str = "search"
-    source_gait: str | None = None
+    out: str  # the output gait file (absolute)
     created: str = ""
-    measure_cycles: int = 5  # the final gait's re-measurement: cycles per run
-    measure_repeats: int = 3  # and runs
     started_in: str | None = None  # folder the search started in (relative paths' base)
-    method: str = "paper"  # the search method (logs before methods existed: Algorithm 1)
-    method_seed: int = 0
-    budget: int | None = None  # evaluations, when given; else rounds x 196
-    hints: tuple[Pairs, ...] = ()  # gaits the model measured first (after the start gait)
-    # where each hint came from: a gait file (absolute) and the mirror image it was seen
-    # through, as hints.Hint.describe() writes it
-    hint_sources: tuple[str, ...] = ()
-    # The model's refinement sweep rule (methods.SWEEPS; a log without it predates the field)
-    sweep: str = DEFAULT_SWEEP
-    # The model's restarts at >= 2 rounds (methods.restarted_search; a log without it: none)
-    restart: bool = True
 
     def path(self, logged: str) -> Path:
         """A path from the header: relative ones are taken from the folder the search started in.
@@ -123,98 +104,137 @@ class LogHeader:
         return path
 
     def to_json(self) -> dict[str, Any]:
-        return {
-            "type": "header",
-            "kind": LOG_KIND,
-            "format": LOG_FORMAT,
-            "command": self.command,
-            "reward": self.reward.to_dict(),
-            "robot": self.robot,
-            "seed": self.seed,
-            "config_fingerprint": self.config_fingerprint,
-            "cycles": self.cycles,
-            "step_delay": self.step_delay,
-            "settle_time": self.settle_time,
-            "start": pairs_to_json(self.start),
-            "rounds": self.rounds,
-            "legs": list(self.legs),
-            "primitives": list(self.primitives),
-            "out": self.out,
-            "source_gait": self.source_gait,
-            "created": self.created,
-            "measure_cycles": self.measure_cycles,
-            "measure_repeats": self.measure_repeats,
-            "started_in": self.started_in,
-            "method": self.method,
-            "method_seed": self.method_seed,
-            "budget": self.budget,
-            "hints": [pairs_to_json(h) for h in self.hints],
-            "hint_sources": list(self.hint_sources),
-            "sweep": self.sweep,
-            "restart": self.restart,
-        }
+        head: dict[str, Any] = {"type": "header", "kind": LOG_KIND, "format": LOG_FORMAT}
+        return head | {f.name: encode(getattr(self, f.name)) for f in fields(self)}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any], where: str) -> LogHeader:
-        try:
-            return cls(
-                reward=reward_from_dict(data["reward"], where),
-                robot=str(data["robot"]),
-                seed=None if data["seed"] is None else int(data["seed"]),
-                config_fingerprint=str(data["config_fingerprint"]),
-                cycles=int(data["cycles"]),
-                step_delay=float(data["step_delay"]),
-                settle_time=float(data["settle_time"]),
-                start=_pairs(data["start"], f"{where}: header field 'start'"),
-                rounds=int(data["rounds"]),
-                legs=tuple(str(x) for x in data["legs"]),
-                primitives=tuple(str(x) for x in data["primitives"]),
-                out=str(data["out"]),
-                command=str(data.get("command", "search")),
-                source_gait=data.get("source_gait"),
-                created=str(data.get("created", "")),
-                measure_cycles=int(data.get("measure_cycles", 5)),
-                measure_repeats=int(data.get("measure_repeats", 3)),
-                started_in=data.get("started_in"),
-                method=str(data.get("method", "paper")),
-                method_seed=int(data.get("method_seed", 0)),
-                budget=None if data.get("budget") is None else int(data["budget"]),
-                hints=tuple(
-                    _pairs(h, f"{where}: header field 'hints'") for h in data.get("hints", [])
-                ),
-                hint_sources=_hint_sources(data, where),
-                sweep=_sweep(data.get("sweep", SINGLE), where),
-                restart=_restart(data.get("restart", False), where),
+        """The header of a format-``LOG_FORMAT`` log (:func:`upgrade` an older one first);
+        a missing field takes its default."""
+        hints = get_type_hints(cls)
+        values: dict[str, Any] = {}
+        for f in fields(cls):  # a value of the wrong type is refused by decode()
+            if f.name not in data:
+                if f.default is MISSING:
+                    raise SearchError(
+                        f"{where}: header is incomplete or invalid (no field '{f.name}')"
+                    )
+                continue
+            values[f.name] = decode(
+                hints[f.name], data[f.name], f"{where}: header field '{f.name}'"
             )
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SearchError(f"{where}: header is incomplete or invalid ({exc!r})") from None
+        return cls(**values)
 
 
-def _hint_sources(data: Mapping[str, Any], where: str) -> tuple[str, ...]:
-    """The header's hint sources (a log from before 2026-12-21 names one file, or none)."""
-    if "hint_sources" not in data:
-        old = data.get("hint_source")
-        return () if old is None else (str(old),)
-    value = data["hint_sources"]
-    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise SearchError(
-            f"{where}: header field 'hint_sources' is {value!r}; expected a list of text"
-        )
-    return tuple(value)
-
-
-def _restart(value: object, where: str) -> bool:
-    if not isinstance(value, bool):
-        raise SearchError(f"{where}: header field 'restart' is {value!r}; allowed: true, false")
+def encode(value: object) -> object:
+    """A header value as JSON: a reward as its coefficients, a gait as leg -> [a, b], a
+    tuple as a list."""
+    if isinstance(value, Reward):
+        return value.to_dict()
+    if isinstance(value, Mapping):
+        return pairs_to_json(value)
+    if isinstance(value, tuple):
+        return [encode(v) for v in value]
     return value
 
 
-def _sweep(value: object, where: str) -> str:
-    if value not in SWEEPS:
+def _whole(value: object, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
+        raise SearchError(f"{where} is {value!r}; expected a whole number")
+    return int(value)
+
+
+def _number(value: object, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SearchError(f"{where} is {value!r}; expected a number")
+    return float(value)
+
+
+def _text(value: object, where: str) -> str:
+    if not isinstance(value, str):
+        raise SearchError(f"{where} is {value!r}; expected text")
+    return value
+
+
+def _flag(value: object, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise SearchError(f"{where} is {value!r}; allowed: true, false")
+    return value
+
+
+def _list(value: object, where: str) -> list[Any]:
+    if not isinstance(value, list):
+        raise SearchError(f"{where} is {value!r}; expected a list")
+    return value
+
+
+def _texts(value: object, where: str) -> tuple[str, ...]:
+    items = _list(value, where)
+    if not all(isinstance(v, str) for v in items):
+        raise SearchError(f"{where} is {value!r}; expected a list of text")
+    return tuple(items)
+
+
+def _optional(read: Callable[[object, str], Any]) -> Callable[[object, str], Any]:
+    return lambda value, where: None if value is None else read(value, where)
+
+
+# How a header field of each type is read back (decode); a new type of setting adds a line.
+DECODERS: dict[object, Callable[[object, str], Any]] = {
+    int: _whole,
+    float: _number,
+    str: _text,
+    bool: _flag,
+    int | None: _optional(_whole),
+    str | None: _optional(_text),
+    tuple[str, ...]: _texts,
+    Reward: lambda value, where: reward_from_dict(_mapping(value, where), where),
+    Pairs: lambda value, where: _pairs(value, where),
+    tuple[Pairs, ...]: lambda value, where: tuple(_pairs(v, where) for v in _list(value, where)),
+}
+
+
+def _mapping(value: object, where: str) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise SearchError(f"{where} is {value!r}; expected a mapping")
+    return value
+
+
+def decode(kind: object, value: object, where: str) -> Any:
+    """A header value of type ``kind`` from its JSON (refused with ``where`` if it is not one)."""
+    return DECODERS[kind](value, where)
+
+
+# Format 1 (until 2026-12-22) held the model's refinement rule ('sweep'): the current one,
+# 'settled', or one of three older ones kept only so that their logs resumed. Format 2 runs
+# the current rule only.
+SETTLED = "settled"
+FORMAT_1_SWEEPS = (SETTLED, "anchored", "confirmed", "single")
+
+
+def upgrade(data: Mapping[str, Any], where: str) -> tuple[dict[str, Any], str | None]:
+    """A header line of format 1 as format 2, and why its search cannot be resumed (None:
+    it can: Algorithm 1's, or the model's with the current rule, ``settled``, and the
+    ``restart`` field). Its gaits, rewards and settings still read (plot, view)."""
+    head = dict(data)
+    head.setdefault("method", PAPER)  # logs before methods existed: Algorithm 1
+    if "hint_sources" not in head:  # a log from before 2026-12-21 names one file, or none
+        old = head.pop("hint_source", None)
+        head["hint_sources"] = [] if old is None else [old]
+    sweep = head.pop("sweep", "single")  # a log without it predates the field
+    if sweep not in FORMAT_1_SWEEPS:
         raise SearchError(
-            f"{where}: header field 'sweep' is {value!r}; allowed: {', '.join(SWEEPS)}"
+            f"{where}: header field 'sweep' is {sweep!r}; allowed: {', '.join(FORMAT_1_SWEEPS)}"
         )
-    return str(value)
+    if head["method"] == PAPER:
+        head.setdefault("restart", False)  # Algorithm 1 has no rule and no restarts
+        return head, None
+    if sweep != SETTLED:
+        restart = head.get("restart", False)
+        return head | {"restart": restart}, f"the model's '{sweep}' refinement rule"
+    if "restart" not in head:
+        return head | {"restart": False}, "the model without restarts"
+    return head, None
 
 
 @dataclass(frozen=True)
@@ -511,10 +531,33 @@ class SearchLog:
     records: list[Record]
     good_bytes: int  # length of the readable part (a truncated last line is cut off)
     truncated: bool
+    legacy: str | None = None  # what an older log holds that this hsagait no longer runs
 
     @property
     def finished(self) -> bool:
         return any(isinstance(r, DoneRecord) for r in self.records)
+
+    def check_resumable(self) -> None:
+        """Refuse to resume a log whose search this hsagait no longer runs, saying what to do."""
+        if self.legacy is None:
+            return
+        h = self.header
+        out = h.path(h.out)
+        again = f"hsagait search {_reward_args(h.reward)} --out {out}"
+        refine = f", or refine the gait there: hsagait refine {out}" if out.exists() else ""
+        raise SearchError(
+            f"{self.path}: a search of an older hsagait (log format 1: {self.legacy}) that "
+            f"this one no longer runs, so it cannot be resumed; start a new search: "
+            f"{again}{refine}"
+        )
+
+
+def _reward_args(reward: Reward) -> str:
+    """The options that search for ``reward``: its preset, else its coefficients."""
+    if reward.name in PRESETS and reward.same_as(preset(reward.name)):
+        return f"--reward {reward.name}"
+    coef = ",".join(f"{k}={v:g}" for k, v in reward.coefficients.items() if v != 0)
+    return f"--coef {coef}"
 
 
 def read_log(path: Path) -> SearchLog:
@@ -557,10 +600,13 @@ def read_log(path: Path) -> SearchLog:
     head = records[0]
     if head.get("type") != "header" or head.get("kind") != LOG_KIND:
         raise SearchError(f"{path}: not an hsagait search log (line 1 is not a search-log header)")
-    if head.get("format") != LOG_FORMAT:
+    legacy = None
+    if head.get("format") == 1:
+        head, legacy = upgrade(head, str(path))
+    elif head.get("format") != LOG_FORMAT:
         raise SearchError(
             f"{path}: search-log format {head.get('format')!r} is not supported; "
-            f"this hsagait reads {LOG_FORMAT}"
+            f"this hsagait reads 1 and {LOG_FORMAT}"
         )
     header = LogHeader.from_json(head, str(path))
     evaluations: list[EvaluationRecord] = []
@@ -582,7 +628,7 @@ def read_log(path: Path) -> SearchLog:
                     "the log is corrupt"
                 )
             evaluations.append(record)
-    return SearchLog(path, header, evaluations, typed, good_bytes, truncated)
+    return SearchLog(path, header, evaluations, typed, good_bytes, truncated, legacy)
 
 
 def check_compatible(

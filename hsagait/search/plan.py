@@ -10,17 +10,17 @@ flag.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass
 from dataclasses import replace as replace_fields
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 from hsagait.config import RobotConfig
-from hsagait.errors import GaitError, SearchError, check_whole
+from hsagait.errors import GaitError, SearchError
 from hsagait.fileio import check_output_path
-from hsagait.gait import Gait, Pair, check_step_delay, load_gait, neutral_pairs
+from hsagait.gait import Gait, Pair, load_gait, neutral_pairs
 from hsagait.reward import PRESETS, Reward, preset, resolve_reward, reward_from_dict
 from hsagait.rig import RigIdentity
 from hsagait.search.hints import Hint, folder_hints
@@ -32,7 +32,8 @@ from hsagait.search.log import (
     now_iso,
     read_log,
 )
-from hsagait.search.methods import DEFAULT_METHOD, PAPER, MethodSettings
+from hsagait.search.methods import attempts, evaluations
+from hsagait.search.settings import PAPER, RunSettings, SearchSettings
 
 Pairs = dict[str, Pair]
 Identify = Callable[[RobotConfig], RigIdentity]
@@ -40,178 +41,60 @@ ALL_PRESETS = "all"
 DEFAULT_GAITS_DIR = Path("gaits")
 DEFAULT_LOGS_DIR = Path("logs")
 KEPT = "a resumed search keeps its logged settings"
+NOTHING_GIVEN = RunSettings()
 
 
-@dataclass(frozen=True)
-class RunSettings:
-    """Run settings the user asked for; ``None`` means "not given" (the default applies)."""
+@dataclass(frozen=True, kw_only=True)
+class SearchPlan(SearchSettings):
+    """What to search (the settings, all stored in the log header) and where to write it."""
 
-    cycles: int | None = None
-    step_delay: float | None = None
-    settle_time: float | None = None
-    rounds: int | None = None
-    measure_cycles: int | None = None
-    measure_repeats: int | None = None
-    method: str | None = None
-    method_seed: int | None = None
-    budget: str | None = None  # evaluations ("196") or seconds of motion ("176s", "3m")
-
-    def check(self) -> None:
-        """Refuse a value no search can run with."""
-        MethodSettings(self.method or DEFAULT_METHOD, self.method_seed or 0).check()
-        for name in ("cycles", "rounds", "measure_cycles", "measure_repeats"):
-            value = getattr(self, name)
-            if value is not None:
-                check_whole(name, value, SearchError)
-        if self.step_delay is not None:
-            check_step_delay(self.step_delay)
-        settle = self.settle_time
-        if settle is not None and not (math.isfinite(settle) and settle >= 0):
-            raise SearchError(
-                f"{{settle_time}}: value {settle:g} must be a finite number of seconds >= 0",
-                fields=("settle_time",),
-            )
-
-    def given(self) -> dict[str, float | int | str]:
-        return {
-            f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None
-        }
-
-    def method_settings(self, seconds_per_evaluation: float) -> MethodSettings:
-        """The method, its seed and its budget in evaluations (checked)."""
-        settings = MethodSettings(
-            name=self.method or DEFAULT_METHOD,
-            seed=self.method_seed or 0,
-            budget=None
-            if self.budget is None
-            else parse_budget(self.budget, seconds_per_evaluation),
-        )
-        settings.check()
-        return settings
-
-
-def parse_budget(text: str, seconds_per_evaluation: float) -> int:
-    """A budget as evaluations: a whole number of evaluations, or robot time (seconds of
-    motion: '176s', '3m', '0.5h') at ``seconds_per_evaluation``, rounded down."""
-    raw = str(text).strip().lower()
-    units = {"s": 1.0, "m": 60.0, "h": 3600.0}
-    try:
-        if raw and raw[-1] in units:
-            seconds = float(raw[:-1]) * units[raw[-1]]
-            if not math.isfinite(seconds):
-                raise ValueError(raw)
-            evaluations = math.floor(seconds / seconds_per_evaluation + 1e-9)
-        else:
-            evaluations = int(raw)
-    except ValueError:
-        raise SearchError(
-            f"{{budget}}: '{text}' is neither a number of evaluations (e.g. 196) nor seconds "
-            "of motion (e.g. 176s, 3m)",
-            fields=("budget",),
-        ) from None
-    if evaluations < 1:
-        raise SearchError(
-            f"{{budget}}: '{text}' is less than one evaluation ({seconds_per_evaluation:g} s "
-            "of motion each); give at least 1",
-            fields=("budget",),
-        )
-    return evaluations
-
-
-@dataclass(frozen=True)
-class SearchPlan:
-    """What to search: the reward and the run parameters (all stored in the log header)."""
-
-    reward: Reward
-    cycles: int
-    step_delay: float
-    settle_time: float
-    start: Pairs
-    rounds: int
-    legs: tuple[str, ...]
-    primitives: tuple[str, ...]
     out: Path
     log: Path
-    command: str = "search"
-    source_gait: str | None = None
-    measure_cycles: int = 5
-    measure_repeats: int = 3
-    method: MethodSettings = field(default_factory=MethodSettings)
     replace: bool = False  # write the result even if the gait at ``out`` re-measured better
     log_unique: bool = False  # a default log name: take the next free one if it is taken
     created: tuple[Path, ...] = ()  # output folders made for this plan (to say so)
-    hint_sources: tuple[str, ...] = ()  # where each of the method's hints came from
 
     def header(self, identity: RigIdentity, config: RobotConfig) -> LogHeader:
+        """The log header: these settings (paths absolute), the robot and the moment."""
+        values = self.values()
+        if self.source_gait is not None:
+            values["source_gait"] = str(Path(self.source_gait).absolute())
         return LogHeader(
-            reward=self.reward,
+            **values,
             robot=identity.robot,
             seed=identity.seed,
             config_fingerprint=config_fingerprint(config),
-            cycles=self.cycles,
-            step_delay=self.step_delay,
-            settle_time=self.settle_time,
-            start=dict(self.start),
-            rounds=self.rounds,
-            legs=self.legs,
-            primitives=self.primitives,
             out=str(Path(self.out).absolute()),
-            command=self.command,
-            source_gait=(
-                None if self.source_gait is None else str(Path(self.source_gait).absolute())
-            ),
             created=now_iso(),
-            measure_cycles=self.measure_cycles,
-            measure_repeats=self.measure_repeats,
             started_in=str(Path.cwd()),
-            method=self.method.name,
-            method_seed=self.method.seed,
-            budget=self.method.budget,
-            hints=self.method.hints,
-            sweep=self.method.sweep,
-            restart=self.method.restart,
-            hint_sources=self.hint_sources,
         )
 
     @classmethod
     def from_log(
         cls, log: SearchLog, out: Path | None = None, *, replace: bool = False
     ) -> SearchPlan:
+        """The plan that resumes ``log`` (refused if this hsagait no longer runs its search)."""
+        log.check_resumable()
         h = log.header
+        values = h.values()
+        if h.source_gait is not None:
+            values["source_gait"] = str(h.path(h.source_gait))
         return cls(
-            reward=h.reward,
-            cycles=h.cycles,
-            step_delay=h.step_delay,
-            settle_time=h.settle_time,
-            start=dict(h.start),
-            rounds=h.rounds,
-            legs=h.legs,
-            primitives=h.primitives,
+            **values,
             out=Path(out) if out is not None else h.path(h.out),
             log=log.path,
-            command=h.command,
-            source_gait=None if h.source_gait is None else str(h.path(h.source_gait)),
-            measure_cycles=h.measure_cycles,
-            measure_repeats=h.measure_repeats,
-            method=MethodSettings(h.method, h.method_seed, h.budget, h.hints, h.sweep, h.restart),
             replace=replace,
-            hint_sources=h.hint_sources,
         )
 
     @property
     def total(self) -> int:
         """Evaluations in the whole search."""
-        return self.method.evaluations(self.primitives, self.legs, self.rounds)
+        return evaluations(self)
 
     @property
     def attempts(self) -> int:
         """The model's independent attempts (methods.restarted_search; 1: no restarts)."""
-        return self.method.attempts(self.primitives, self.legs, self.total)
-
-    @property
-    def seconds_per_evaluation(self) -> float:
-        """Robot time (motion) of one evaluation: cycles x steps x step delay."""
-        return self.cycles * 3 * self.step_delay
+        return attempts(self)
 
 
 @dataclass(frozen=True)
@@ -231,38 +114,18 @@ def _plan(
     start: Mapping[str, Pair],
     out: Path,
     log: Path,
-    command: str = "search",
-    source_gait: str | None = None,
     step_delay: float | None = None,
     replace: bool = False,
     log_unique: bool = False,
+    **values: Any,
 ) -> SearchPlan:
-    """A plan from ``settings``, each missing one from the config (``step_delay`` the gait's)."""
-    default_cycles = (
-        config.search.cycles_rotation if reward.rotation else config.search.cycles_translation
-    )
-    s = settings
-    cycles = s.cycles if s.cycles is not None else default_cycles
-    delay = s.step_delay if s.step_delay is not None else (step_delay or config.step_delay)
-    return SearchPlan(
-        reward=reward,
-        cycles=cycles,
-        step_delay=delay,
-        settle_time=s.settle_time if s.settle_time is not None else config.search.settle_time,
-        start=dict(start),
-        rounds=s.rounds if s.rounds is not None else 1,
-        legs=config.legs,
-        primitives=config.primitive_names,
-        out=out,
-        log=log,
-        command=command,
-        source_gait=source_gait,
-        measure_cycles=s.measure_cycles if s.measure_cycles is not None else 5,
-        measure_repeats=s.measure_repeats if s.measure_repeats is not None else 3,
-        method=s.method_settings(cycles * 3 * delay),
-        replace=replace,
-        log_unique=log_unique,
-    )
+    """A plan from ``settings``, each missing one its default (the config's; ``step_delay``
+    the gait's); ``values``: the fields the command sets (command, source gait)."""
+    base = SearchSettings.defaults(
+        config, reward, start=dict(start), step_delay=step_delay, **values
+    ).given(settings)
+    base.check()
+    return SearchPlan(**base.values(), out=out, log=log, replace=replace, log_unique=log_unique)
 
 
 def new_plans(
@@ -329,7 +192,7 @@ def new_plans(
         if found:
             plan = replace_fields(
                 plan,
-                method=replace_fields(plan.method, hints=tuple(h.pairs for h in found)),
+                hints=tuple(h.pairs for h in found),
                 hint_sources=tuple(
                     replace_fields(h, file=h.file.absolute()).describe() for h in found
                 ),
@@ -364,9 +227,9 @@ def hint_for(config: RobotConfig, plan: SearchPlan, given: Path | None) -> tuple
                 fields=("hint",),
             )
         hint = Hint(dict(gait.legs), Path(given))
-        replace_fields(plan.method, hints=(hint.pairs,)).check()  # the paper's method refuses
+        replace_fields(plan.settings(), hints=(hint.pairs,)).check()  # the paper's refuses
         return (hint,)
-    if plan.method.name == PAPER:
+    if plan.method == PAPER:
         return ()
     return folder_hints(config, plan.reward, Path(plan.out))
 
@@ -457,7 +320,7 @@ def resume_plan(
     reward: str | None = None,
     coef: str | None = None,
     seed_given: bool = False,
-    settings: RunSettings = RunSettings(),
+    settings: RunSettings = NOTHING_GIVEN,
     out: Path | None = None,
     log: Path | None = None,
     gaits_dir: Path | None = None,
@@ -478,6 +341,7 @@ def resume_plan(
             fields=("reward", "resume"),
         )
     logged = read_log(log_path)
+    logged.check_resumable()
     h = logged.header
     if not seed_given and h.seed is not None and identify(config).seed is not None:
         config = config.with_sim(seed=h.seed)  # the log records the simulator's seed
@@ -485,22 +349,10 @@ def resume_plan(
     check_compatible(logged, asked, identify(config), config_fingerprint(config))
     if logged.finished:
         raise SearchError(f"{log_path}: this search already finished; nothing to resume")
-    plan = SearchPlan.from_log(logged, out)
-    logged_values: dict[str, float | int | str | None] = {
-        "cycles": h.cycles,
-        "step_delay": h.step_delay,
-        "settle_time": h.settle_time,
-        "rounds": h.rounds,
-        "measure_cycles": h.measure_cycles,
-        "measure_repeats": h.measure_repeats,
-        "method": h.method,
-        "method_seed": h.method_seed,
-        "budget": h.budget,
-    }
-    for name, value in settings.given().items():
-        logged_value = logged_values[name]
-        if name == "budget":
-            value = parse_budget(str(value), plan.seconds_per_evaluation)
+    kept = h.settings()
+    wanted = kept.given(settings)
+    for name in settings.given():
+        value, logged_value = getattr(wanted, name), getattr(kept, name)
         if value != logged_value:
             raise SearchError(
                 f"{{{name}}} {_show(value)}: the log {logged.path} was started with "

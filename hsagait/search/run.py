@@ -452,16 +452,7 @@ def run_search(
             on_round(event)
 
     try:
-        result = run_method(
-            plan.method,
-            evaluate_fn,
-            plan.primitives,
-            plan.start,
-            plan.legs,
-            rounds=plan.rounds,
-            observer=log_event,
-            on_round=log_round,
-        )
+        result = run_method(plan, evaluate_fn, observer=log_event, on_round=log_round)
         wall = (t_last[0] - t_first[0]) if t_first else 0.0
         velocity, runs = measure_runs(live, result.pairs, plan.measure_cycles, plan.measure_repeats)
         rig.robot.apply(NEUTRAL)
@@ -482,7 +473,7 @@ def run_search(
                 "source_gait": plan.source_gait,
                 "evaluations": result.evaluations,
                 "rounds": plan.rounds,
-                "method": plan.method.name,
+                "method": plan.method,
                 "cycles_per_evaluation": plan.cycles,
                 "search_reward": result.reward,
                 "round_rewards": [

@@ -18,7 +18,7 @@ from hsagait.interfaces import Pose, PoseSource, wrap_angle
 from hsagait.reward import preset
 from hsagait.rig import Rig
 from hsagait.search import SearchPlan, run_search
-from hsagait.search.methods import PAPER, MethodSettings
+from hsagait.search.methods import PAPER
 from hsagait.sim.camera import SimCamera
 from hsagait.tracking import TrackedPoseSource
 from tests.fakes import RecordingClock
@@ -123,7 +123,7 @@ def plan(tmp: Path, config: RobotConfig, name: str) -> SearchPlan:
         log=tmp / name / "forward.jsonl",
         measure_cycles=1,
         measure_repeats=1,
-        method=MethodSettings(PAPER),
+        method=PAPER,
     )
 
 
