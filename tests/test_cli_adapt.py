@@ -13,7 +13,7 @@ import pytest
 from hsagait.adapt import fold
 from hsagait.config import RobotConfig
 from hsagait.gait import Velocity, gait_from_pairs, load_gait, save_gait
-from hsagait.search import run as search_run
+from hsagait.search import publish as search_publish
 from hsagait.search.run import MEASURED_NOW, Comparison
 from tests.cli import one_line_error, run
 from tests.test_adapt import FORWARD, sample
@@ -214,7 +214,7 @@ def test_maintain_keeps_an_old_gait_that_walks_better_than_its_refinement(
     folder = tmp_path / "gaits"
     _drifted_library(folder, config)
     old = load_gait(folder / "forward.yaml", config)
-    measured = search_run.compare_existing
+    measured = search_publish.compare_existing
     seen: list[Comparison] = []
 
     def old_walks_better(plan, gait, evaluator):  # type: ignore[no-untyped-def]
@@ -228,7 +228,7 @@ def test_maintain_keeps_an_old_gait_that_walks_better_than_its_refinement(
         )
         return seen[-1]
 
-    monkeypatch.setattr(search_run, "compare_existing", old_walks_better)
+    monkeypatch.setattr(search_publish, "compare_existing", old_walks_better)
     result = run(
         "maintain", "gaits", "--budget", "4", "--cycles", "1",
         "--measure-cycles", "2", "--measure-repeats", "2", "--logs-dir", "logs",
