@@ -363,3 +363,27 @@ def test_header_prints_compact_coefficients_and_whole_paths(
     assert "(a=1 e=-0.1 f=-0.1): 196 evaluations" in paper.stdout  # Algorithm 1: all of them
     assert "{" not in result.stdout
     assert deep in result.stdout  # one unbroken path, not wrapped at 80 columns
+
+
+def test_the_given_settings_are_the_settings_fields_and_the_cli_options_by_name() -> None:
+    """RunSettings names a subset of SearchSettings' fields (laid over them by name), and
+    `hsagait search` / `refine` have an option for each under the same name (the CLI builds
+    RunSettings from its options by name)."""
+    import dataclasses
+    import inspect
+
+    from hsagait.cli.search import refine_cmd, search_cmd
+    from hsagait.search.settings import SearchSettings
+
+    given = {f.name for f in dataclasses.fields(RunSettings)}
+    assert given <= {f.name for f in dataclasses.fields(SearchSettings)}
+    for command in (search_cmd, refine_cmd):
+        assert given <= set(inspect.signature(command).parameters), command.__name__
+    base = SearchSettings.defaults(CONFIG, preset("forward"))
+    asked = RunSettings(cycles=2, measure_repeats=7, method="paper", budget=None)
+    assert base.given(asked) == dataclasses.replace(
+        base, cycles=2, measure_repeats=7, method="paper"
+    )
+    fast = dataclasses.replace(base, cycles=1, step_delay=0.1)  # 0.3 s of motion each
+    assert fast.given(RunSettings(budget="3s")).budget == 10
+    assert fast.given(RunSettings(cycles=2, budget="3s")).budget == 5  # at the given cycles

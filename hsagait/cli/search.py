@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from dataclasses import fields
 from pathlib import Path
 
 import typer
@@ -106,9 +107,11 @@ def _execute(
     return outcome
 
 
-def _settings(**given: object) -> RunSettings:
-    """RunSettings from the options search and refine share (None: not given)."""
-    return RunSettings(**given)  # type: ignore[arg-type]
+def _settings(ctx: typer.Context) -> RunSettings:
+    """The settings given on the command line: its options named as RunSettings' fields
+    (None: not given)."""
+    names = {f.name for f in fields(RunSettings)}
+    return RunSettings(**{k: v for k, v in ctx.params.items() if k in names})
 
 
 def _run_plans(
@@ -153,7 +156,7 @@ def search_cmd(
     step_delay: float | None = typer.Option(
         None, "--step-delay", help="Seconds per step (default: config)."
     ),
-    settle: float | None = SETTLE_OPTION,
+    settle_time: float | None = SETTLE_OPTION,
     out: Path | None = typer.Option(None, "--out", "-o", help="Gait file to write."),
     gaits_dir: Path | None = typer.Option(
         None, "--gaits-dir", help="Folder for gait files (default: gaits)."
@@ -187,11 +190,7 @@ def search_cmd(
     (196 evaluations of robot time per round)."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     invocation = Invocation(common.state(ctx).config_path, robot, seed, realtime)
-    settings = _settings(
-        cycles=cycles, step_delay=step_delay, settle_time=settle, rounds=rounds,
-        measure_cycles=measure_cycles, measure_repeats=measure_repeats, method=method,
-        method_seed=method_seed, budget=budget,
-    )  # fmt: skip
+    settings = _settings(ctx)  # the setting options above, by name
     if resume is None:
         plans = new_plans(
             config,
@@ -249,7 +248,7 @@ def refine_cmd(
     step_delay: float | None = typer.Option(
         None, "--step-delay", help="Seconds per step (default: the gait's, else the config's)."
     ),
-    settle: float | None = SETTLE_OPTION,
+    settle_time: float | None = SETTLE_OPTION,
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Gait file to write (default: GAIT_FILE; the old one is kept)."
     ),
@@ -270,11 +269,7 @@ def refine_cmd(
     Algorithm 1, --rounds rounds chained)."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     invocation = Invocation(common.state(ctx).config_path, robot, seed, realtime)
-    settings = _settings(
-        cycles=cycles, step_delay=step_delay, settle_time=settle, rounds=rounds,
-        measure_cycles=measure_cycles, measure_repeats=measure_repeats, method=method,
-        method_seed=method_seed, budget=budget,
-    )  # fmt: skip
+    settings = _settings(ctx)  # the setting options above, by name
     settings.check()
     plan = refine_plan(
         config,

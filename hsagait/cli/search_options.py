@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from hsagait.reward import PRESETS
+from hsagait.search.settings import default_of
 
 REWARD_OPTION = typer.Option(
     None,
@@ -21,7 +22,8 @@ ROUNDS_OPTION = typer.Option(
     None,
     "--rounds",
     help="Robot time in rounds of Algorithm 1 (196 evaluations each): --method paper chains "
-    "refinement rounds; the model runs one search per round and races the results (default: 1).",
+    f"refinement rounds; the model runs one search per round and races the results (default: "
+    f"{default_of('rounds')}).",
 )
 CYCLES_OPTION = typer.Option(
     None,
@@ -37,10 +39,15 @@ LOGS_DIR_OPTION = typer.Option(
     None, "--logs-dir", help="Folder for default log names (default: logs)."
 )
 MEASURE_CYCLES_OPTION = typer.Option(
-    None, "--measure-cycles", help="Cycles per run when re-measuring the final gait (default: 5)."
+    None,
+    "--measure-cycles",
+    help="Cycles per run when re-measuring the final gait (default: "
+    f"{default_of('measure_cycles')}).",
 )
 MEASURE_REPEATS_OPTION = typer.Option(
-    None, "--measure-repeats", help="Runs when re-measuring the final gait (default: 3)."
+    None,
+    "--measure-repeats",
+    help=f"Runs when re-measuring the final gait (default: {default_of('measure_repeats')}).",
 )
 REPLACE = "Write the new gait even over a better one (same reward) already there (else kept)."
 REPLACE_OPTION = typer.Option(False, "--replace", help=REPLACE)
@@ -51,7 +58,7 @@ METHOD_OPTION = typer.Option(
     "the best is refined one leg step at a time; paper: Algorithm 1 exactly.",
 )
 METHOD_SEED_OPTION = typer.Option(
-    None, "--method-seed", help="The model's random seed (default: 0)."
+    None, "--method-seed", help=f"The model's random seed (default: {default_of('method_seed')})."
 )
 BUDGET_OPTION = typer.Option(
     None,
