@@ -319,10 +319,10 @@ def test_a_format_1_log_of_a_retired_rule_reads_but_is_refused_for_resume(
     )
     with pytest.raises(SearchError) as refused:
         SearchPlan.from_log(log)
-    assert str(refused.value) == expected
+    assert common.message(refused.value) == expected
     with pytest.raises(SearchError) as refused:
         resume_plan(config, plan.log, rig_identity)
-    assert str(refused.value) == expected
+    assert common.message(refused.value) == expected
     plan.out.write_text("gait\n")  # a gait there: refine it, says the line
     line = one_line_error(run("search", "--resume", str(plan.log)), "cannot be resumed")
     assert line == f"error: {expected}, or refine the gait there: hsagait refine {plan.out}"

@@ -2,15 +2,23 @@
 
 - :mod:`~hsagait.search.algorithm`: Algorithm 1 and refinement rounds, pure functions of an
   ``evaluate(pairs)`` callable (no robot, log or screen);
-- :mod:`~hsagait.search.methods`: the methods by name (the model method, Algorithm 1) and the
-  robot-time budget; :mod:`~hsagait.search.hints`: the model's first guesses (the searched
-  gaits beside the output for its reward, and the robot's mirror images of the others);
-- :mod:`~hsagait.search.plan`: what to search (new, refine, resume, the six presets), every
-  setting's default and every rule a resume must keep, checked before the robot moves;
+- :mod:`~hsagait.search.settings`: a search's settings, one typed object
+  (:class:`SearchSettings`, each default once) and the ones the user gave
+  (:class:`RunSettings`); the plan and the log header are derived from it;
+- :mod:`~hsagait.search.methods`: the methods by name (the model search and its restarts as
+  objects of named parts, Algorithm 1) and the robot-time budget;
+  :mod:`~hsagait.search.hints`: the model's first guesses (the searched gaits beside the
+  output for its reward, and the robot's mirror images of the others);
+- :mod:`~hsagait.search.plan`: what to search (new, refine, resume, the six presets), the
+  defaults from the config or gait and every rule a resume must keep, checked before the
+  robot moves;
 - :mod:`~hsagait.search.log`: the JSON-lines search log as typed records, written and read
-  in one place;
-- :mod:`~hsagait.search.run`: the search on a rig (evaluation, workspace pauses, logging,
-  resume, the final measurement, the gait file) and the preset loop.
+  in one place (format 2; format 1 read, and resumed where it still can be);
+- :mod:`~hsagait.search.evaluator`: ``evaluate(pairs)`` on a rig (workspace pauses, resume
+  from the log) and the final re-measurement;
+- :mod:`~hsagait.search.run`: the search on a rig, logged, and the preset loop;
+  :mod:`~hsagait.search.publish`: its result written (the gait file, or the better gait
+  there kept).
 
 A new search method plugs in beside :func:`~hsagait.search.algorithm.search`: a function of
 the same ``evaluate`` callable, chosen in the plan and run by :func:`run_search`.

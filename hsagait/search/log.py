@@ -543,21 +543,22 @@ class SearchLog:
             return
         h = self.header
         out = h.path(h.out)
-        again = f"hsagait search {_reward_args(h.reward)} --out {out}"
+        reward, field = _reward_setting(h.reward)
         refine = f", or refine the gait there: hsagait refine {out}" if out.exists() else ""
         raise SearchError(
             f"{self.path}: a search of an older hsagait (log format 1: {self.legacy}) that "
-            f"this one no longer runs, so it cannot be resumed; start a new search: "
-            f"{again}{refine}"
+            "this one no longer runs, so it cannot be resumed; start a new search: "
+            f"hsagait search {{{field}}} {reward} {{out}} {out}{refine}",
+            fields=(field, "out"),
         )
 
 
-def _reward_args(reward: Reward) -> str:
-    """The options that search for ``reward``: its preset, else its coefficients."""
+def _reward_setting(reward: Reward) -> tuple[str, str]:
+    """How to search for ``reward`` again: its preset (``reward``), else its coefficients
+    (``coef``); the value and the setting."""
     if reward.name in PRESETS and reward.same_as(preset(reward.name)):
-        return f"--reward {reward.name}"
-    coef = ",".join(f"{k}={v:g}" for k, v in reward.coefficients.items() if v != 0)
-    return f"--coef {coef}"
+        return reward.name, "reward"
+    return ",".join(f"{k}={v:g}" for k, v in reward.coefficients.items() if v != 0), "coef"
 
 
 def read_log(path: Path) -> SearchLog:
