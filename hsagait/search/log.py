@@ -1,6 +1,7 @@
 """The search log: one JSON object per line, appended, flushed and fsynced (docs/search.md).
 
-Line 1 is the header (reward, robot identity, run parameters, start gait, rounds); then one
+Line 1 is the header (the search's settings, field by field, and the robot and moment it ran
+on; format ``LOG_FORMAT``, a format-1 log read through :func:`upgrade`); then one
 ``evaluation`` line per finished evaluation, plus ``workspace``, ``round``, ``measure``,
 ``resumed``, ``interrupted`` and ``done`` lines. Each kind of line is a typed record here,
 written (``to_json``) and read back (``read_record``) in this one module. A truncated last

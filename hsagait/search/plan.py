@@ -1,11 +1,12 @@
 """What to search: a new search, a refinement or a resumed log, turned into :class:`SearchPlan`s.
 
-Every rule that decides a plan lives here, checked before the robot moves: the run settings'
-ranges, the defaults (config, gait file or log), what a resumed search may not change (its
-logged settings, its log, its output folder), the simulator seed a resume takes from its log,
-and what the six-preset search (``reward='all'``) refuses. Settings are named by field
-(``cycles``, ``step_delay``, ...); an error names them as ``{field}`` so the CLI can show its
-flag.
+Every rule that decides a plan lives here, checked before the robot moves: the defaults
+(config, gait file or log; the settings' own ranges and defaults are
+:mod:`hsagait.search.settings`'), what a resumed search may not change (its logged settings,
+its log, its output folder), the simulator seed a resume takes from its log, and what the
+six-preset search (``reward='all'``) refuses. A plan is the settings plus where to write
+(:class:`SearchPlan`). Settings are named by field (``cycles``, ``step_delay``, ...); an error
+names them as ``{field}`` so the CLI can show its flag.
 """
 
 from __future__ import annotations
