@@ -603,12 +603,27 @@ def test_the_cli_says_which_gait_it_tries_first_and_a_resume_keeps_it(
     header = json.loads(Path("b.jsonl").read_text().splitlines()[0])
     assert header["hint_sources"] == [f"{tmp_path}/{s}" for s in sources.split(", ")]
     assert len(header["hints"]) == 2
+
     unfinished = Path("b.jsonl").read_text().splitlines()[:4]
     Path("b.jsonl").write_text("\n".join(unfinished) + "\n")
     one_line_error(
         run("--config", "truth.yaml", "search", "--resume", "b.jsonl", "--no-hint"),
         r"--no-hint: the log b.jsonl was started with the hints /.*/gaits/forward.yaml, /.*",
     )
+
+
+def test_the_shipped_librarys_hints_are_named_by_their_files(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)  # no gaits here: the shipped library's hints
+    result = run("search", "-r", "forward", *FAST, "--budget", "3", "--log", "a.jsonl")
+    assert result.exit_code == 0, result.output
+    assert "the model tries the shipped library's forward.yaml, forward-robust.yaml," in (
+        result.stdout
+    )
+    assert str(SHIPPED) not in result.stdout
+    header = json.loads(Path("a.jsonl").read_text().splitlines()[0])
+    assert header["hint_sources"][0] == f"{SHIPPED}/forward.yaml"  # the log keeps the path
 
 
 def test_attempts_are_whole_rounds_of_the_model_with_restarts(config) -> None:  # type: ignore[no-untyped-def]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import os
 import shlex
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +24,7 @@ from rich.table import Table
 from hsagait.cli import common
 from hsagait.cli.play import velocity_table
 from hsagait.config import RobotConfig
+from hsagait.library import shipped_folder
 from hsagait.search import SearchEvent, SearchOutcome, SearchPlan
 from hsagait.search.methods import MODEL, PAPER, RACE
 from hsagait.view import View
@@ -69,15 +70,30 @@ def heading(plan: SearchPlan) -> None:
         soft_wrap=True,
     )
     if plan.hint_sources:
-        what = "the gait" if len(plan.hint_sources) == 1 else "the gaits"
-        here = str(Path.cwd()) + os.sep  # the sources are absolute; shown from here
-        shown = [s[len(here) :] if s.startswith(here) else s for s in plan.hint_sources]
         common.console.print(
-            f"the model tries {what} of {', '.join(shown)} early (one evaluation "
+            f"the model tries {hint_text(plan.hint_sources)} early (one evaluation "
             "each; --no-hint searches from scratch)",
             markup=False,
             soft_wrap=True,
         )
+
+
+def hint_text(sources: Sequence[str]) -> str:
+    """The hints' sources as a user reads them: files from the working folder, the shipped
+    library's by name (``the shipped library's forward.yaml, ...``), the rest as logged."""
+    shipped = str(shipped_folder()) + os.sep
+    here = str(Path.cwd()) + os.sep  # the sources are absolute; shown from here
+    if all(s.startswith(shipped) for s in sources):
+        return f"the shipped library's {', '.join(s[len(shipped) :] for s in sources)}"
+    shown = [
+        f"shipped {s[len(shipped) :]}"
+        if s.startswith(shipped)
+        else s[len(here) :]
+        if s.startswith(here)
+        else s
+        for s in sources
+    ]
+    return f"{'the gait' if len(shown) == 1 else 'the gaits'} of {', '.join(shown)}"
 
 
 class OwnLog:
