@@ -201,6 +201,10 @@ def _register() -> None:
 
     virtual.register(app)
 
+    from hsagait.cli import sim
+
+    sim.register(app)
+
 
 _register()
 
