@@ -52,7 +52,7 @@ def legs(
         f"   (measured span {report.axial_span * MM:.1f} mm)",
         f"out of plane (y): RMS {report.out_of_plane.rms * MM:.2f} mm, "
         f"max {report.out_of_plane.max * MM:.2f} mm",
-        f"{report.points} points of {source.name}, "
+        f"{report.points} point{'s' if report.points != 1 else ''} of {source.name}, "
         + (f"leg A of robot {config.sim.seed}" if seed is not None else "the nominal leg"),
     ]
     if report.extremes:
