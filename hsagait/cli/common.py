@@ -30,9 +30,9 @@ console = Console(width=int(os.environ.get("HSAGAIT_WIDTH", "0")) or None, highl
 err_console = Console(stderr=True, highlight=False)
 
 # A library field whose flag is named after neither its option's parameter nor its long flag
-# (see flag_names): the search's run setting ``settle_time`` is ``--settle``, and ``store`` is
-# named in messages that point at the switch that turns storing off.
-_OTHER_FLAGS = {"settle_time": "--settle", "store": "--no-store"}
+# (see flag_names): ``store`` is named in messages that point at the switch that turns storing
+# off. (The search's ``settle_time`` is ``--settle``'s parameter name, so it is found.)
+_OTHER_FLAGS = {"store": "--no-store"}
 
 
 class _Parameter(Protocol):
