@@ -207,6 +207,7 @@ def _register() -> None:
 
 
 _register()
+common.set_root(lambda: typer.main.get_command(app))
 
 
 def _terminate(signum: int, frame: object) -> None:

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import functools
 import os
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
+import click
 import typer
 from rich.console import Console
 
@@ -72,21 +73,30 @@ def flag_names(commands: Iterable[_Command]) -> dict[str, str]:
     return names | _OTHER_FLAGS
 
 
+_ROOT: list[Callable[[], _Command]] = []  # how to build the whole command tree (app.py sets it)
+
+
+def set_root(build: Callable[[], _Command]) -> None:
+    """Tell :func:`message` how to build the whole ``hsagait`` command tree (hsagait.cli.app
+    does, so that this module need not import the app: no import circle)."""
+    _ROOT[:] = [build]
+    _app_command.cache_clear()
+
+
 @functools.cache
 def _app_command() -> _Command:
     """The whole ``hsagait`` command tree (for a message shown outside a command)."""
-    import typer.main
-
-    from hsagait.cli.app import app
-
-    command: _Command = typer.main.get_command(app)
-    return command
+    if not _ROOT:
+        raise RuntimeError("hsagait.cli.app has not set the command tree (common.set_root)")
+    return _ROOT[0]()
 
 
-def message(exc: HsagaitError, ctx: typer.Context | None = None) -> str:
+def message(exc: HsagaitError, ctx: click.Context | None = None) -> str:
     """A library error as the user of the command line reads it (fields shown as flags): the
-    flags of the command ``ctx`` runs (and the subcommand it invoked) first, then those of
-    every command (a field names the same flag in each: tests/test_cli_flags.py)."""
+    flags of the command ``ctx`` runs (default: the one running now) and the subcommand it
+    invoked first, then those of every command (a field names the same flag in each:
+    tests/test_cli_flags.py)."""
+    ctx = ctx or click.get_current_context(silent=True)
     if ctx is None:
         return exc.render(flag_names(_commands(_app_command())))
     running: list[_Command] = [ctx.command]
