@@ -132,8 +132,12 @@ def test_workspace_distance(config):
 
 def test_the_packaged_default_keeps_its_fingerprint(config):
     """Resuming a search compares the log's config fingerprint: the packaged default's must not
-    move with how the config is checked (pinned before the move to pydantic)."""
-    assert config_fingerprint(config) == "aa2010d8b96d90b3"
+    move with how the config is checked (pinned before the move to pydantic).
+
+    Re-pinned when the ``sim.leg`` section was added (issue 30): the robot it describes is the
+    same, but the fingerprint hashes the file's keys, so a search log written with the earlier
+    default (aa2010d8b96d90b3) is refused on resume as "another robot config"."""
+    assert config_fingerprint(config) == "3d0b28cebdf517ef"
 
 
 def test_sections_are_frozen_hashable_and_checked_on_replace(config):

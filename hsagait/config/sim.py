@@ -19,6 +19,23 @@ SERVO_MODELS = ("datasheet", "lag")
 SERVO_VOLTAGE_RANGE = (4.8, 6.0)  # V: the Power HD 1440A datasheet's two operating points
 Image = Annotated[Whole, Field(ge=16, le=8192)]
 Seconds = Annotated[Number, Field(ge=1e-3, le=10.0)]
+# sim.leg's ranges (SI units); `hsagait sim fit` keeps its fitted values inside them.
+LEG_STROKE_RANGE = (0.0005, 0.05)  # m
+LEG_LEVER_RANGE = (0.002, 0.05)  # m
+LEG_HSA_STIFFNESS_RANGE = (10.0, 10000.0)  # N/m
+LEG_BENDING_STIFFNESS_RANGE = (0.0, 100.0)  # N·m/rad
+LEG_STRENGTH_RANGE = (0.2, 3.0)
+LEG_CONTRACTION_RANGE = (0.0, 0.02)  # m
+# Today's leg: a full tilt pattern tilts the unloaded leg 0.05 rad against 10 N·m/rad, so
+# lever = 0.05 x 10 / (4 x 600 N/m x 7 mm) and the leg's own bending stiffness is what the
+# four HSA springs at that lever leave of the 10 (written out exactly: the defaults reproduce
+# the earlier constants bit for bit).
+LEG_LEVER = 0.02976190476190476
+LEG_BENDING_STIFFNESS = 7.874149659863946
+
+
+LegStrength = Annotated[Number, Field(ge=LEG_STRENGTH_RANGE[0], le=LEG_STRENGTH_RANGE[1])]
+LegContraction = Annotated[Number, Field(ge=LEG_CONTRACTION_RANGE[0], le=LEG_CONTRACTION_RANGE[1])]
 
 
 @dataclass(frozen=True, config=SECTION)
@@ -57,6 +74,29 @@ class ServoConfig:
 
 
 @dataclass(frozen=True, config=SECTION)
+class LegConfig:
+    """``sim.leg``: the datasheet model's HSA leg (hsagait/sim/servo.py; fitted to a measured
+    sweep by ``hsagait sim fit``). HSAs are numbered as a leg's actuators: 0 front-left,
+    1 front-right, 2 back-right, 3 back-left. The lag model ignores this section."""
+
+    stroke: Annotated[Number, Field(ge=LEG_STROKE_RANGE[0], le=LEG_STROKE_RANGE[1])] = 0.007
+    # m: an HSA's free extension at 72° of twist (state 0.5 -> 1)
+    lever: Annotated[Number, Field(ge=LEG_LEVER_RANGE[0], le=LEG_LEVER_RANGE[1])] = LEG_LEVER
+    # m: each HSA's distance from the leg's bending axes
+    hsa_stiffness: Annotated[
+        Number, Field(ge=LEG_HSA_STIFFNESS_RANGE[0], le=LEG_HSA_STIFFNESS_RANGE[1])
+    ] = 600.0  # N/m per HSA (four in parallel)
+    bending_stiffness: Annotated[
+        Number, Field(ge=LEG_BENDING_STIFFNESS_RANGE[0], le=LEG_BENDING_STIFFNESS_RANGE[1])
+    ] = LEG_BENDING_STIFFNESS  # N·m/rad: the leg's own, beyond its HSAs'
+    strength: tuple[LegStrength, LegStrength, LegStrength, LegStrength] = (1.0, 1.0, 1.0, 1.0)
+    # each HSA's stroke relative to ``stroke``
+    contraction: tuple[LegContraction, LegContraction, LegContraction, LegContraction] | None = (
+        None  # m: how far each HSA can shorten below its neutral length; None: no stop
+    )
+
+
+@dataclass(frozen=True, config=SECTION)
 class SimConfig:
     seed: Annotated[Whole, Field(ge=0, le=MAX_SEED)]
     variation: Annotated[Number, Field(ge=0.0, le=0.9)]
@@ -68,3 +108,4 @@ class SimConfig:
     pose: Literal["tracker", "truth"]
     camera: SimCameraConfig
     servo: ServoConfig
+    leg: LegConfig

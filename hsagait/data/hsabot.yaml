@@ -158,3 +158,14 @@ sim:
     speed_s_per_60deg: null # s per 60° at no load; null: the datasheet's (0.10 at 4.8 V, 0.08 at 6 V)
     stall_torque: null      # N·m; null: the datasheet's (0.069 = 0.7 kg·cm at 4.8 V, 0.078 at 6 V)
     time_constant: 0.02     # s (lag model)
+  leg:
+    # The datasheet model's HSA leg (docs/simulator.md); `hsagait sim fit TABLE.csv` fits these
+    # to a measured sweep and writes them as a config for --config. HSAs 0-3 as a leg's
+    # actuators: 0 front-left, 1 front-right, 2 back-right, 3 back-left. The lag model ignores it.
+    stroke: 0.007           # m: an HSA's free extension at 72° of twist (state 0.5 -> 1)
+    lever: 0.02976190476190476  # m: each HSA's distance from the leg's bending axes (= 0.05 rad
+                            # of tilt at full stroke against 10 N·m/rad: the earlier leg, exactly)
+    hsa_stiffness: 600.0    # N/m per HSA (four in parallel)
+    bending_stiffness: 7.874149659863946  # N·m/rad: the leg's own, beyond its HSAs' (10 - 4kℓ²)
+    strength: [1.0, 1.0, 1.0, 1.0]  # each HSA's stroke relative to `stroke`
+    contraction: null       # m below neutral each HSA can shorten, 4 values; null: no stop

@@ -25,7 +25,7 @@ import math
 import mujoco
 import numpy as np
 
-from hsagait.config import ServoConfig
+from hsagait.config import LegConfig, ServoConfig
 from hsagait.sim import hsa
 
 KG_CM = 0.0980665  # N·m per kg·cm
@@ -47,15 +47,11 @@ HORN_RANGE = math.pi / 2
 JITTER_SD = 0.005
 
 # --- the HSA and the leg (datasheet model) ---------------------------------------------------
-HSA_STROKE = 0.007 / (0.4 * math.pi)  # m of free extension per rad of twist: 7 mm at 72°
-HSA_AXIAL_STIFFNESS = 600.0  # N/m per HSA; four in parallel: 2400 N/m per leg
+# The HSA's free extension, axial stiffness, lever and the leg's own bending stiffness are
+# ``sim.leg`` (LegConfig): an HSA's stroke per rad of twist is ``leg.stroke / FULL_TWIST``.
+FULL_TWIST = 0.4 * math.pi  # rad: the horn's twist from state 0.5 to 1 (72°)
 # Torque to twist an HSA 72° (at free extension): a tenth of the 4.8 V stall torque.
 HSA_TWIST_TORQUE = 0.1 * 0.7 * KG_CM
-# A full tilt pattern (one pair of HSAs extended, the other contracted) tilts the unloaded leg
-# by TILT_STROKE (rad, foot ~2.75 mm sideways); the leg resists tilt with TILT_STIFFNESS
-# (N·m/rad), partly the HSAs' springs at their lever arm, the rest its own bending stiffness.
-TILT_STROKE = 0.05
-TILT_STIFFNESS = 10.0
 # Which side of the leg each HSA is on (0 front-left, 1 front-right, 2 back-right,
 # 3 back-left): a shorter front pair tilts the foot forward (+pitch), a shorter left pair
 # tilts it left (+roll).
@@ -119,15 +115,9 @@ def servo_angles(states: np.ndarray, travel_limit: float) -> np.ndarray:
     return (np.asarray(states, dtype=float) - 0.5) * travel_limit * NOMINAL_TRAVEL
 
 
-def leg_lever() -> float:
-    """Effective lever arm (m) of each HSA about the leg axis, from the tilt stroke."""
-    full = HSA_STROKE * 0.4 * math.pi  # an HSA's full-stroke extension (m)
-    return TILT_STROKE * TILT_STIFFNESS / (4 * HSA_AXIAL_STIFFNESS * full)
-
-
-def bending_stiffness() -> float:
-    """The leg's tilt stiffness not provided by the HSA springs (N·m/rad)."""
-    return TILT_STIFFNESS - 4 * HSA_AXIAL_STIFFNESS * leg_lever() ** 2
+def hsa_stroke(leg: LegConfig) -> float:
+    """An HSA's free extension per rad of twist (m/rad)."""
+    return leg.stroke / FULL_TWIST
 
 
 def twist_stiffness() -> float:
@@ -180,12 +170,18 @@ def servo_name(leg: str, i: int) -> str:
     return f"{leg}_s{i}"
 
 
+def stop_name(leg: str, i: int) -> str:
+    """The contraction stop tendon of HSA ``i`` of ``leg`` (with ``sim.leg.contraction``)."""
+    return f"{leg}_c{i}"
+
+
 class DatasheetDrive:
     """16 DC-motor servos, each twisting its HSA: a spring on its leg's three joints."""
 
-    def __init__(self, servo: ServoConfig, travel_limit: float) -> None:
+    def __init__(self, servo: ServoConfig, travel_limit: float, leg: LegConfig) -> None:
         self.servo = servo
         self.travel_limit = travel_limit
+        self.leg = leg
 
     def edit(self, spec: mujoco.MjSpec) -> None:
         """Replace the lag actuators by horns, dcmotor actuators and HSA tendons."""
@@ -201,13 +197,14 @@ class DatasheetDrive:
         inertia = MECHANICAL_TIME_CONSTANT * tau0 / omega0
         kp = tau0 / PROPORTIONAL_BAND
         kd = 2.0 * math.sqrt(kp * inertia)
+        hsa_leg = self.leg
         for leg in "ABCD":
             ext = spec.joint(f"{leg}_ext")
             ext.armature = EXT_ARMATURE
             ext.damping = [EXT_DAMPING, 0.0, 0.0]
             for j in ("pitch", "roll"):
                 spec.joint(f"{leg}_{j}").armature = TILT_ARMATURE
-                spec.joint(f"{leg}_{j}").stiffness = [bending_stiffness(), 0.0, 0.0]
+                spec.joint(f"{leg}_{j}").stiffness = [hsa_leg.bending_stiffness, 0.0, 0.0]
             for i in range(4):
                 name = servo_name(leg, i)
                 # The horn: its own body (no geometry), so it couples to nothing but its HSA.
@@ -231,11 +228,18 @@ class DatasheetDrive:
                 )
                 motor.armature = inertia
                 # HSA length on the leg minus its free length (coefficients set by refresh).
-                tendon = spec.add_tendon(name=name, stiffness=[HSA_AXIAL_STIFFNESS, 0.0, 0.0])
+                tendon = spec.add_tendon(name=name, stiffness=[hsa_leg.hsa_stiffness, 0.0, 0.0])
                 tendon.wrap_joint(f"{leg}_ext", 1.0)
-                tendon.wrap_joint(f"{leg}_pitch", leg_lever() * FRONT[i])
-                tendon.wrap_joint(f"{leg}_roll", leg_lever() * LEFT[i])
-                tendon.wrap_joint(name, -hsa.HANDEDNESS[i] * HSA_STROKE)
+                tendon.wrap_joint(f"{leg}_pitch", hsa_leg.lever * FRONT[i])
+                tendon.wrap_joint(f"{leg}_roll", hsa_leg.lever * LEFT[i])
+                tendon.wrap_joint(name, -hsa.HANDEDNESS[i] * hsa_stroke(hsa_leg))
+                if hsa_leg.contraction is not None:
+                    # The HSA's contraction stop: its length on the leg, limited from below
+                    # (range set by refresh, coefficients as the HSA's).
+                    stop = spec.add_tendon(name=stop_name(leg, i), limited=True, range=[-1, 1])
+                    stop.wrap_joint(f"{leg}_ext", 1.0)
+                    stop.wrap_joint(f"{leg}_pitch", hsa_leg.lever * FRONT[i])
+                    stop.wrap_joint(f"{leg}_roll", hsa_leg.lever * LEFT[i])
 
     def attach(self, model: mujoco.MjModel) -> None:
         self.model = model
@@ -250,6 +254,12 @@ class DatasheetDrive:
             [[model.joint(f"{leg}_{j}").id for j in ("pitch", "roll")] for leg in "ABCD"]
         ).ravel()
         self.gains = model.actuator_gainprm[self.act, 4:7].copy()  # position loop kp, ki, kd
+        self.stop: np.ndarray | None = None
+        if self.leg.contraction is not None:
+            self.stop = np.array(
+                [model.tendon(stop_name(leg, i)).id for leg in "ABCD" for i in range(4)]
+            )
+            self.stop_wrap = model.tendon_adr[self.stop][:, None] + np.arange(3)[None, :]
 
     def refresh(
         self,
@@ -261,17 +271,27 @@ class DatasheetDrive:
         relaxed: bool,
     ) -> None:
         """Per-robot and worn parameters: HSA strokes and stiffnesses, tilt planes, rest."""
-        m = self.model
-        front, left = np.tile(FRONT, 4) * leg_lever(), np.tile(LEFT, 4) * leg_lever()
+        m, leg = self.model, self.leg
+        front, left = np.tile(FRONT, 4) * leg.lever, np.tile(LEFT, 4) * leg.lever
         c, s = np.repeat(np.cos(mount_yaw), 4), np.repeat(np.sin(mount_yaw), 4)
         # The leg's tilt plane turned by its mount error (as hsa.joint_targets does).
         m.wrap_prm[self.wrap[:, 1]] = c * front - s * left
         m.wrap_prm[self.wrap[:, 2]] = s * front + c * left
-        m.wrap_prm[self.wrap[:, 3]] = -np.tile(hsa.HANDEDNESS, 4) * HSA_STROKE * strength.ravel()
+        stroke = -np.tile(hsa.HANDEDNESS, 4) * hsa_stroke(leg)
+        if leg.strength != (1.0, 1.0, 1.0, 1.0):  # (x 1.0 is exact, but skip it anyway)
+            stroke = stroke * np.tile(leg.strength, 4)
+        m.wrap_prm[self.wrap[:, 3]] = stroke * strength.ravel()
         per_hsa = np.repeat(stiffness, 4)
-        m.tendon_stiffness[self.tendon] = HSA_AXIAL_STIFFNESS * per_hsa
-        m.tendon_lengthspring[self.tendon] = np.repeat(rest_length, 4)[:, None]
-        m.jnt_stiffness[self.bend] = bending_stiffness() * np.repeat(stiffness, 2)
+        m.tendon_stiffness[self.tendon] = leg.hsa_stiffness * per_hsa
+        rest = np.repeat(rest_length, 4)
+        m.tendon_lengthspring[self.tendon] = rest[:, None]
+        m.jnt_stiffness[self.bend] = leg.bending_stiffness * np.repeat(stiffness, 2)
+        if self.stop is not None and leg.contraction is not None:
+            # Unworn: a stop is the HSA's geometry, not its spring.
+            m.wrap_prm[self.stop_wrap[:, 1]] = c * front - s * left
+            m.wrap_prm[self.stop_wrap[:, 2]] = s * front + c * left
+            m.tendon_range[self.stop, 0] = rest - np.tile(leg.contraction, 4)
+            m.tendon_range[self.stop, 1] = rest + 1.0
         m.jnt_stiffness[self.horn_joint] = twist_stiffness() * per_hsa
         # Relaxed (servos off): no drive, the horns free against the HSAs' twist.
         m.actuator_gainprm[self.act, 4:7] = 0.0 if relaxed else self.gains
@@ -284,8 +304,10 @@ class DatasheetDrive:
         data.qpos[self.horn] = data.ctrl[self.act]
 
 
-def make_drive(servo: ServoConfig, travel_limit: float) -> LagDrive | DatasheetDrive:
-    """The drive of ``servo.model``."""
+def make_drive(
+    servo: ServoConfig, travel_limit: float, leg: LegConfig
+) -> LagDrive | DatasheetDrive:
+    """The drive of ``servo.model`` (the datasheet model's legs are ``leg``)."""
     if servo.model == "lag":
         return LagDrive(servo)
-    return DatasheetDrive(servo, travel_limit)
+    return DatasheetDrive(servo, travel_limit, leg)

@@ -120,7 +120,7 @@ class SimWorld:
         self.wall = wall
         sim = config.sim
         self.servo = sim.servo
-        self.drive = servos.make_drive(sim.servo, config.travel_limit)
+        self.drive = servos.make_drive(sim.servo, config.travel_limit, sim.leg)
         spec = build_spec(config)
         self.drive.edit(spec)
         if customize is not None:
