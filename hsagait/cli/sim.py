@@ -101,8 +101,8 @@ def fit(
         None,
         "--free",
         help="Comma-separated sim.leg parameters to fit (default: stroke, lever, "
-        "bending_stiffness, contraction[0,1], contraction[2,3], strength[0,1]; also "
-        "strength[2,3], hsa_stiffness).",
+        "bending_stiffness, contraction_front, contraction_back, strength_front; also "
+        "strength_back, hsa_stiffness).",
     ),
 ) -> None:
     """Fit the simulated leg (sim.leg) to a sweep table; write the fitted leg as a config."""

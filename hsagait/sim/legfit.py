@@ -6,8 +6,9 @@ region, bounds from the config's own ranges) on the bench's residuals, the simul
 measured displacement of every row, x, y and z, in mm. It starts from the config's leg. The
 bench is deterministic (noise, variation and wear off), so a two-point Jacobian is exact
 enough. Lengths are fitted in mm, so each parameter's finite-difference step is a sensible
-size. The table's two swept pairs (HSAs 0, 1 and 2, 3) each get one contraction limit, and
-pair 0, 1 a strength relative to pair 2, 3: the table cannot tell the two HSAs of a pair apart.
+size. The table's two swept pairs, the front HSAs 0, 1 and the back HSAs 2, 3, each get one
+contraction limit, and the front pair a strength relative to the back pair's: the table cannot
+tell the two HSAs of a pair apart.
 """
 
 from __future__ import annotations
@@ -94,23 +95,23 @@ PARAMETERS = (
     Parameter(
         "bending_stiffness", "bending_stiffness", "N·m/rad", 1.0, LEG_BENDING_STIFFNESS_RANGE
     ),
-    Parameter("contraction[0,1]", "contraction", "mm", MM, LEG_CONTRACTION_RANGE, (0, 1)),
-    Parameter("contraction[2,3]", "contraction", "mm", MM, LEG_CONTRACTION_RANGE, (2, 3)),
-    Parameter("strength[0,1]", "strength", "", 1.0, LEG_STRENGTH_RANGE, (0, 1)),
-    Parameter("strength[2,3]", "strength", "", 1.0, LEG_STRENGTH_RANGE, (2, 3)),
+    Parameter("contraction_front", "contraction", "mm", MM, LEG_CONTRACTION_RANGE, (0, 1)),
+    Parameter("contraction_back", "contraction", "mm", MM, LEG_CONTRACTION_RANGE, (2, 3)),
+    Parameter("strength_front", "strength", "", 1.0, LEG_STRENGTH_RANGE, (0, 1)),
+    Parameter("strength_back", "strength", "", 1.0, LEG_STRENGTH_RANGE, (2, 3)),
     Parameter("hsa_stiffness", "hsa_stiffness", "N/m", 1.0, LEG_HSA_STIFFNESS_RANGE),
 )
 BY_NAME = {p.name: p for p in PARAMETERS}
 # Fitted unless asked otherwise: the HSA stiffness is identified only weakly by a loaded
-# quasi-static table (docs/simulator.md, *Fitting the leg*), and pair 2, 3's strength is the
-# reference the other pair's is relative to.
+# quasi-static table (docs/simulator.md, *Fitting the leg*), and the back pair's strength is
+# the reference the front pair's is relative to.
 DEFAULT_FREE = (
     "stroke",
     "lever",
     "bending_stiffness",
-    "contraction[0,1]",
-    "contraction[2,3]",
-    "strength[0,1]",
+    "contraction_front",
+    "contraction_back",
+    "strength_front",
 )
 
 

@@ -25,9 +25,9 @@ TRUE = {
     "stroke": 0.0075,
     "lever": 0.014,
     "bending_stiffness": 0.05,
-    "contraction[0,1]": 0.0003,
-    "contraction[2,3]": 0.0012,
-    "strength[0,1]": 0.95,
+    "contraction_front": 0.0003,
+    "contraction_back": 0.0012,
+    "strength_front": 0.95,
 }
 TOLERANCE = 0.01  # relative, on every fitted parameter
 
@@ -125,7 +125,10 @@ def test_sim_fit_writes_a_config_that_loads_and_benches_as_the_fit_says(
     ("args", "pattern"),
     [
         (("sim", "fit", "few.csv"), r"few.csv: 3 points, fewer than the 6 parameters"),
-        (("sim", "fit", "few.csv", "--free", "lever,nope"), r"--free: unknown parameter 'nope'"),
+        (
+            ("sim", "fit", "few.csv", "--free", "contraction_front,nope"),
+            r"--free: unknown parameter 'nope'",
+        ),
         (("sim", "fit", "bad.csv"), r"bad.csv row 1, column 5: 'x' is not a number"),
         (("sim", "fit", "few.csv", "--free", "lever", "--out", "few.csv/x.yaml"), r"--out "),
     ],
