@@ -15,7 +15,9 @@ loops and springs natively: no Python runs per physics step.
 through a first-order lag of ``sim.servo.time_constant``; the rest of the model is the earlier
 one too (hsabot.xml as it is), so earlier figures are reproduced bit for bit.
 
-docs/simulator.md says what each constant models and what it is fitted to.
+The HSA leg's stroke, stiffnesses, lever, per-HSA strength and contraction stops are the
+config's ``sim.leg`` (``hsagait sim fit`` fits them to a measured sweep). docs/simulator.md
+says what each constant models and what it is fitted to.
 """
 
 from __future__ import annotations

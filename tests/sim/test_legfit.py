@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hsagait.config import LegConfig, RobotConfig, load_config
+from hsagait.config import ConfigError, LegConfig, RobotConfig, load_config
 from hsagait.sim.legbench import LegTable, compare, read_table
 from hsagait.sim.legfit import DEFAULT_FREE, LegFitError, fit_leg, parameters, simulate
 from tests.cli import one_line_error, run
@@ -169,3 +169,20 @@ def test_contraction_stops_turn_with_the_mount_and_sit_below_the_rest_length(con
     plain = SimWorld(config.with_sim(seed=3))
     names = [plain.model.tendon(i).name for i in range(plain.model.ntendon)]
     assert plain.model.ntendon == 16 and not any(n.startswith("A_c") for n in names)
+
+
+@pytest.mark.parametrize(
+    ("leg", "message"),
+    [
+        ("{lever: 0.5}", r"field 'sim.leg.lever'.*0.5"),
+        ("{contraction: [0.001, 0.001, 0.001]}", r"field 'sim.leg.contraction'.*expected 4"),
+        ("{strength: [1, 1, 1, 9]}", r"field 'sim.leg.strength\[3\]'"),
+        ("{stiffness: 200}", r"sim.leg.stiffness"),
+    ],
+)
+def test_a_bad_sim_leg_gets_one_line_naming_the_field(tmp_path: Path, leg, message) -> None:
+    path = tmp_path / "robot.yaml"
+    path.write_text(f"sim:\n  leg: {leg}\n")
+    with pytest.raises(ConfigError, match=message) as caught:
+        load_config(path)
+    assert "\n" not in str(caught.value)
