@@ -39,6 +39,7 @@ from hsagait.config.sim import (
     LEG_STRENGTH_RANGE,
     LEG_STROKE_RANGE,
 )
+from hsagait.errors import ConfigError
 from hsagait.sim.legbench import BenchReport, LegBench, LegTable, LegTableError, compare
 
 MM = 1000.0
@@ -208,7 +209,10 @@ def fit_leg(
     def residuals(q: np.ndarray) -> np.ndarray:
         nonlocal evaluations
         evaluations += 1
-        error = (bench(config, leg_at(q / scale), table) - table.displacement) * MM
+        try:
+            error = (bench(config, leg_at(q / scale), table) - table.displacement) * MM
+        except ConfigError:  # a leg too stiff to simulate (servo.check_leg)
+            return np.full(table.displacement.size, BLOWN_UP)
         return np.where(np.isfinite(error), error, BLOWN_UP).ravel()
 
     result = least_squares(

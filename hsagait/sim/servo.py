@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from hsagait.config import LegConfig, ServoConfig
+from hsagait.errors import ConfigError
 from hsagait.sim import hsa
 
 KG_CM = 0.0980665  # N·m per kg·cm
@@ -72,6 +73,10 @@ TIMESTEP = 0.01
 # Feet: elliptic friction cones with frictional impedance IMPRATIO x the normal one, so a
 # loaded pad sticks below its friction limit instead of creeping.
 IMPRATIO = 30.0
+# The fastest leg mode (extension or tilt) a timestep holds: ω·dt at most this. The bench's
+# leg stays stable to about 2.4 (k 1800 N/m) and blows up at 2.5 (k 2000); today's leg is at
+# 1.39 (extension) and 0.76 (tilt).
+MAX_MODE_STEP = 2.0
 
 LEG_JOINTS = ("ext", "pitch", "roll")
 
@@ -120,6 +125,31 @@ def servo_angles(states: np.ndarray, travel_limit: float) -> np.ndarray:
 def hsa_stroke(leg: LegConfig) -> float:
     """An HSA's free extension per rad of twist (m/rad)."""
     return leg.stroke / FULL_TWIST
+
+
+def leg_modes(leg: LegConfig, mass: float, tilt_inertia: float) -> tuple[float, float]:
+    """Angular frequencies (rad/s) of a leg's extension and tilt modes: four HSA springs on
+    the extension's armature plus the leg's ``mass``; their 4kℓ² plus the leg's own bending
+    stiffness on the tilt's armature plus ``tilt_inertia`` (about the hip)."""
+    ext = math.sqrt(4 * leg.hsa_stiffness / (EXT_ARMATURE + mass))
+    tilt_k = 4 * leg.hsa_stiffness * leg.lever**2 + leg.bending_stiffness
+    return ext, math.sqrt(tilt_k / (TILT_ARMATURE + tilt_inertia))
+
+
+def check_leg(leg: LegConfig, mass: float, tilt_inertia: float, timestep: float) -> None:
+    """Refuse a ``sim.leg`` whose modes are faster than ``timestep`` integrates stably."""
+    ext, tilt = leg_modes(leg, mass, tilt_inertia)
+    limit = MAX_MODE_STEP / timestep
+    for name, omega, cause in (
+        ("extension", ext, f"hsa_stiffness {leg.hsa_stiffness:g} N/m"),
+        ("tilt", tilt, f"hsa_stiffness, lever and bending_stiffness {leg.bending_stiffness:g}"),
+    ):
+        if omega > limit:
+            raise ConfigError(
+                f"sim.leg: the leg's {name} mode ({cause}) rings at "
+                f"{omega / (2 * math.pi):.0f} Hz, faster than the {timestep * 1000:g} ms step "
+                f"holds (at most {limit / (2 * math.pi):.0f} Hz); make the leg softer"
+            )
 
 
 def twist_stiffness() -> float:
@@ -244,6 +274,11 @@ class DatasheetDrive:
                     stop.wrap_joint(f"{leg}_roll", hsa_leg.lever * LEFT[i])
 
     def attach(self, model: mujoco.MjModel) -> None:
+        legs = [model.body(f"leg_{leg}").id for leg in "ABCD"]
+        mass = float(np.max(model.body_mass[legs]))
+        arm = np.linalg.norm(model.body_ipos[legs], axis=1)
+        tilt_inertia = float(np.max(model.body_mass[legs] * arm**2 + model.body_inertia[legs, 0]))
+        check_leg(self.leg, mass, tilt_inertia, float(model.opt.timestep))
         self.model = model
         names = [servo_name(leg, i) for leg in "ABCD" for i in range(4)]
         self.act = np.array([model.actuator(n).id for n in names])

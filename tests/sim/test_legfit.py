@@ -186,3 +186,17 @@ def test_a_bad_sim_leg_gets_one_line_naming_the_field(tmp_path: Path, leg, messa
     with pytest.raises(ConfigError, match=message) as caught:
         load_config(path)
     assert "\n" not in str(caught.value)
+
+
+def test_a_leg_too_stiff_for_the_timestep_gets_one_line(tmp_path: Path, monkeypatch) -> None:
+    """k 2000 N/m blows the bench up at a 10 ms step (k 1800 still holds): refused, in one line,
+    by `sim legs` as by every simulated world; today's leg is well inside."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "stiff.yaml").write_text("sim:\n  leg: {hsa_stiffness: 2000.0}\n")
+    one_line_error(
+        run("--config", "stiff.yaml", "sim", "legs"),
+        r"sim.leg: the leg's extension mode \(hsa_stiffness 2000 N/m\) rings at 40 Hz, faster "
+        r"than the 10 ms step holds \(at most 32 Hz\)",
+    )
+    (tmp_path / "bendy.yaml").write_text("sim:\n  leg: {bending_stiffness: 99.0}\n")
+    one_line_error(run("--config", "bendy.yaml", "sim", "legs"), r"the leg's tilt mode")
