@@ -130,10 +130,17 @@ def test_workspace_distance(config):
     assert config.workspace.distance_to_wall(cx + 0.5, cy) < 0
 
 
-def test_the_packaged_default_keeps_its_fingerprint(config):
+def test_the_packaged_default_keeps_its_fingerprint(config, tmp_path):
     """Resuming a search compares the log's config fingerprint: the packaged default's must not
-    move with how the config is checked (pinned before the move to pydantic)."""
+    move with how the config is checked (pinned before the move to pydantic), nor with a
+    section added later while it holds its default (``sim.leg``, issue 30: logs written
+    before it still resume); a changed ``sim.leg`` is another robot."""
     assert config_fingerprint(config) == "aa2010d8b96d90b3"
+    path = tmp_path / "hsagait.yaml"
+    path.write_text("sim:\n  leg:\n    stroke: 0.008\n")
+    assert config_fingerprint(load_config(path)) not in ("aa2010d8b96d90b3", "")
+    path.write_text("sim:\n  leg:\n    stroke: 0.007\n")  # the default, written out
+    assert config_fingerprint(load_config(path)) == "aa2010d8b96d90b3"
 
 
 def test_sections_are_frozen_hashable_and_checked_on_replace(config):

@@ -11,6 +11,7 @@ makes the log corrupt.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -20,7 +21,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, ClassVar, TextIO, get_type_hints
 
-from hsagait.config import RobotConfig
+from hsagait.config import RobotConfig, default_config_path, read_config_file
 from hsagait.errors import SearchError
 from hsagait.gait import Pair, Velocity
 from hsagait.interfaces import Pose
@@ -33,19 +34,39 @@ LOG_KIND = "hsagait-search-log"
 Pairs = dict[str, Pair]
 
 
+# Config sections added after search logs began to record fingerprints: left out of the hash
+# while they hold the packaged default, so that a log written before them (on the same robot)
+# still resumes; a section changed from its default changes the fingerprint as any other.
+LATER_SECTIONS = (("sim", "leg"),)
+
+
+@functools.cache
+def _packaged_raw() -> dict[str, Any]:
+    return json.loads(json.dumps(read_config_file(default_config_path()), default=str))
+
+
 def config_fingerprint(config: RobotConfig) -> str:
     """Hash of the robot description, leaving out what does not change the robot's motion.
 
     Left out: the rig kind and simulator seed (checked on their own, with a clearer
     message), wall-clock pacing, the ``files`` section (how many old versions are kept),
     the ``search`` section (a resumed search takes its run parameters from the log header,
-    not the config) and ``symmetry`` (it only chooses the hints, which the header holds).
+    not the config), ``symmetry`` (it only chooses the hints, which the header holds) and
+    each of ``LATER_SECTIONS`` while it is the packaged default.
     """
     raw = json.loads(json.dumps(config.raw, sort_keys=True, default=str))
     raw.pop("robot", None)
     raw.pop("search", None)
     raw.pop("files", None)
     raw.pop("symmetry", None)  # it only chooses hints, which the header records
+    for section, key in LATER_SECTIONS:
+        part, packaged = raw.get(section), _packaged_raw().get(section)
+        if (
+            isinstance(part, dict)
+            and isinstance(packaged, dict)
+            and part.get(key) == packaged.get(key)
+        ):
+            part.pop(key, None)
     sim = raw.get("sim")
     if isinstance(sim, dict):
         sim.pop("seed", None)
