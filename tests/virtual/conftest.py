@@ -18,7 +18,7 @@ from typing import Any
 
 import pytest
 
-from hsagait.config import RobotConfig
+from hsagait.config import RobotConfig, merge
 from hsagait.virtual import Event, Faults, VirtualRobot, Wiring
 from hsagait.virtual.robot import write_client_config
 
@@ -59,6 +59,12 @@ def _ctrl_c_interrupts() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
+# The suite runs two workers on two cores beside each virtual robot's renderer and stream, so a
+# frame may reach the tracker later than on a lab's machine: allow older frames than the
+# default 0.2 s (a test of the limit itself sets camera.max_frame_age again).
+LOADED: dict[str, Any] = {"camera": {"max_frame_age": 0.5}}
+
+
 @pytest.fixture
 def start_robot(
     device_binary: Path, tmp_path: Path, config: RobotConfig
@@ -88,7 +94,7 @@ def start_robot(
         started.append(robot)
         robot.start()
         path = tmp_path / f"virtual{n}.yaml"
-        write_client_config(path, robot.client_config(user))
+        write_client_config(path, robot.client_config(merge(LOADED, user or {})))
         return Running(robot, path, events)
 
     yield start

@@ -158,7 +158,9 @@ def test_dropped_and_late_frames_are_ridden_out_and_a_stalled_camera_is_named(
     assert 0.005 < _x_speed(measured) < 0.04, measured.stdout  # the simulator's ~0.022 BL/cycle
     assert v.robot.stats.frames_dropped > 0 and v.robot.stats.latency_max >= 0.15
 
-    stalled = start_robot(faults=Faults(drop_frames=0.97, seed=2))
+    stalled = start_robot(
+        faults=Faults(drop_frames=0.97, seed=2), user={"camera": {"max_frame_age": 0.2}}
+    )
     doctor = run("-c", str(stalled.config), "doctor")
     assert doctor.exit_code == 1
     assert re.search(
