@@ -26,6 +26,7 @@ LEG_HSA_STIFFNESS_RANGE = (10.0, 10000.0)  # N/m
 LEG_BENDING_STIFFNESS_RANGE = (0.0, 100.0)  # N·m/rad
 LEG_STRENGTH_RANGE = (0.2, 3.0)
 LEG_CONTRACTION_RANGE = (0.0, 0.02)  # m
+LEG_TIME_CONSTANT_RANGE = (0.0, 2.0)  # s
 # Today's leg: a full tilt pattern tilts the unloaded leg 0.05 rad against 10 N·m/rad, so
 # lever = 0.05 x 10 / (4 x 600 N/m x 7 mm) and the leg's own bending stiffness is what the
 # four HSA springs at that lever leave of the 10 (written out exactly: the defaults reproduce
@@ -94,6 +95,9 @@ class LegConfig:
     contraction: tuple[LegContraction, LegContraction, LegContraction, LegContraction] | None = (
         None  # m: how far each HSA can shorten below its neutral length; None: no stop
     )
+    time_constant: Annotated[
+        Number, Field(ge=LEG_TIME_CONSTANT_RANGE[0], le=LEG_TIME_CONSTANT_RANGE[1])
+    ] = 0.0  # s: the leg's viscous lag, damping = this x the leg joints' stiffness; 0: none
 
 
 @dataclass(frozen=True, config=SECTION)

@@ -136,6 +136,16 @@ def leg_modes(leg: LegConfig, mass: float, tilt_inertia: float) -> tuple[float, 
     return ext, math.sqrt(tilt_k / (TILT_ARMATURE + tilt_inertia))
 
 
+def leg_damping(leg: LegConfig) -> tuple[float, float]:
+    """The viscous lag's damping on a leg's extension (N·s/m) and each tilt joint (N·m·s/rad):
+    ``leg.time_constant`` x the joint's stiffness (4k, and 4kℓ² + the bending stiffness),
+    on top of the model's own numerical damping."""
+    tau = leg.time_constant
+    return tau * 4 * leg.hsa_stiffness, tau * (
+        4 * leg.hsa_stiffness * leg.lever**2 + leg.bending_stiffness
+    )
+
+
 def check_leg(leg: LegConfig, mass: float, tilt_inertia: float, timestep: float) -> None:
     """Refuse a ``sim.leg`` whose modes are faster than ``timestep`` integrates stably."""
     ext, tilt = leg_modes(leg, mass, tilt_inertia)
@@ -230,13 +240,17 @@ class DatasheetDrive:
         kp = tau0 / PROPORTIONAL_BAND
         kd = 2.0 * math.sqrt(kp * inertia)
         hsa_leg = self.leg
+        ext_damping, tilt_damping = leg_damping(hsa_leg)
         for leg in "ABCD":
             ext = spec.joint(f"{leg}_ext")
             ext.armature = EXT_ARMATURE
-            ext.damping = [EXT_DAMPING, 0.0, 0.0]
+            ext.damping = [EXT_DAMPING + ext_damping, 0.0, 0.0]
             for j in ("pitch", "roll"):
-                spec.joint(f"{leg}_{j}").armature = TILT_ARMATURE
-                spec.joint(f"{leg}_{j}").stiffness = [hsa_leg.bending_stiffness, 0.0, 0.0]
+                tilt = spec.joint(f"{leg}_{j}")
+                tilt.armature = TILT_ARMATURE
+                tilt.stiffness = [hsa_leg.bending_stiffness, 0.0, 0.0]
+                if tilt_damping > 0.0:  # (adding 0 is exact, but leave today's value alone)
+                    tilt.damping = [tilt.damping[0] + tilt_damping, 0.0, 0.0]
             for i in range(4):
                 name = servo_name(leg, i)
                 # The horn: its own body (no geometry), so it couples to nothing but its HSA.

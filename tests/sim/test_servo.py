@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -166,3 +167,34 @@ def test_sim_servo_must_be_a_mapping(tmp_path):
     path.write_text("sim:\n  servo: datasheet\n", encoding="utf-8")
     with pytest.raises(ConfigError, match=r"field 'sim.servo': expected a mapping"):
         load_config(path)
+
+
+def leg_dofs(world: SimWorld, joint: str) -> np.ndarray:
+    model = world.model
+    return np.array([model.jnt_dofadr[model.joint(f"{leg}_{joint}").id] for leg in "ABCD"])
+
+
+def test_the_leg_time_constant_damps_the_leg_joints(config):
+    # time_constant 0 (the default) is today's model: the numerical extension damping and
+    # hsabot.xml's 0.02 on the tilt joints, nothing else.
+    assert config.sim.leg.time_constant == 0.0
+    world = SimWorld(config)
+    today = world.model.dof_damping
+    assert np.all(today[leg_dofs(world, "ext")] == servos.EXT_DAMPING)
+    for j in ("pitch", "roll"):
+        assert np.all(today[leg_dofs(world, j)] == 0.02)
+    leg = dataclasses.replace(config.sim.leg, hsa_stiffness=200.0, time_constant=0.3)
+    damped = SimWorld(config.with_sim(leg=leg)).model.dof_damping
+    tilt_k = 4 * 200.0 * leg.lever**2 + leg.bending_stiffness
+    assert damped[leg_dofs(world, "ext")] == pytest.approx(servos.EXT_DAMPING + 0.3 * 4 * 200.0)
+    for j in ("pitch", "roll"):
+        assert damped[leg_dofs(world, j)] == pytest.approx(0.02 + 0.3 * tilt_k)
+    legs = np.concatenate([leg_dofs(world, j) for j in servos.LEG_JOINTS])
+    assert np.array_equal(np.delete(damped, legs), np.delete(today, legs))
+
+
+def test_the_leg_time_constant_is_range_checked(tmp_path):
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump({"sim": {"leg": {"time_constant": 3.0}}}))
+    with pytest.raises(ConfigError, match="time_constant"):
+        load_config(path, search_cwd=False)
