@@ -128,8 +128,7 @@ def test_hsagait_virtual_prints_where_it_is_writes_its_config_and_stops_on_ctrl_
 
 @pytest.mark.slow
 def test_calibrate_camera_and_tags_through_the_virtual_camera(start_robot):
-    # Rendering the board view is slow on a loaded machine: allow older frames than the default.
-    v = start_robot(user={"camera": {"max_frame_age": 0.5}})
+    v = start_robot()  # older frames allowed on a loaded machine (conftest.LOADED)
     cfg = str(v.config)
     v.robot.set_board(True)  # someone holds the printed ChArUco board under the camera
     calibrated = run("-c", cfg, "calibrate", "camera", "--views", "6", "--interval", "0.5")
