@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from search_quality import _config, method_gait
+from walk_calibration import seeds_of
 
 from hsagait.reward import PRESETS, preset
 
@@ -36,13 +37,6 @@ def one(job: Job) -> dict[str, Any]:
         "gait": {leg: list(pair) for leg, pair in sorted(pairs.items())},
         "used": round(used, 6),
     }
-
-
-def seeds_of(text: str) -> list[int]:
-    if "-" in text:
-        lo, hi = (int(x) for x in text.split("-"))
-        return list(range(lo, hi + 1))
-    return [int(s) for s in text.split(",")]
 
 
 def main() -> None:

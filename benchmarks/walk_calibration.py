@@ -30,7 +30,7 @@ from hsagait.config import RobotConfig, load_config
 from hsagait.errors import HsagaitError
 from hsagait.evaluate import evaluate
 from hsagait.factory import make_sim_rig
-from hsagait.gait import load_gait
+from hsagait.gait import Gait, load_gait
 from hsagait.library import shipped_folder
 from hsagait.sim.legbench import bench_table, read_table, shipped_table
 
@@ -65,13 +65,12 @@ def with_setting(config: RobotConfig, setting: str) -> RobotConfig:
         raise ValueError(f"--set {setting!r}: {' '.join(first[:3])}") from None
 
 
-def speed(config: RobotConfig, cycles: int) -> float:
-    """The hand-crafted gait's forward speed (mm/s) on a fresh robot of ``config``."""
-    gait = load_gait(HANDCRAFTED, config, online=False)
+def speed(config: RobotConfig, gait: Gait, cycles: int) -> float:
+    """``gait``'s forward speed (mm/s) on a fresh robot of ``config``."""
     delay = gait.step_delay or config.step_delay
     rig = make_sim_rig(config)
     m = evaluate(rig, gait, cycles, delay, settle_time=config.search.settle_time)
-    return 1000 * m.per_cycle[0] / (len(gait.steps) * delay)
+    return m.speed_mm_s[0]
 
 
 def main() -> None:
@@ -88,9 +87,10 @@ def main() -> None:
         config = load_config(args.config, search_cwd=False).with_sim(pose="truth")
         for setting in args.set:
             config = with_setting(config, setting)
+        gait = load_gait(HANDCRAFTED, config, online=False)
         speeds = []
         for seed in seeds:
-            speeds.append(speed(config.with_sim(seed=seed), args.cycles))
+            speeds.append(speed(config.with_sim(seed=seed), gait, args.cycles))
             print(f"robot {seed}: hand-crafted {speeds[-1]:+.2f} mm/s", flush=True)
         _, report = bench_table(config, read_table(shipped_table()))
     except (HsagaitError, ValueError) as e:

@@ -170,7 +170,6 @@ class ResumeEvaluator:
         self.live = live
         self.restore = restore
         self.calls = 0
-        self.restored = 0
         self.mismatches = 0
 
     def __call__(self, pairs: Mapping[str, Pair]) -> EvalResult | EvaluationRecord:
@@ -191,7 +190,6 @@ class ResumeEvaluator:
             kept = (live.motion_time, live.evaluations, live.guard.pauses)
             again = live(pairs)
             live.motion_time, live.evaluations, live.guard.pauses = kept
-            self.restored += 1
             if again.reward != ev.reward:
                 self.mismatches += 1
         return ev
@@ -201,16 +199,10 @@ def _pairs_text(pairs: Mapping[str, Pair]) -> str:
     return str({leg: [a, b] for leg, (a, b) in pairs.items()})
 
 
-def measure_velocity(
-    evaluator: RigEvaluator, pairs: Mapping[str, Pair], cycles: int, repeats: int
-) -> Velocity:
-    """Mean and spread of the per-cycle velocity over ``repeats`` runs of ``cycles`` cycles."""
-    return measure_runs(evaluator, pairs, cycles, repeats)[0]
-
-
 def measure_runs(
     evaluator: RigEvaluator, pairs: Mapping[str, Pair], cycles: int, repeats: int
 ) -> tuple[Velocity, list[Measurement]]:
-    """:func:`measure_velocity` and its runs (they also start the gait's online estimate)."""
+    """Mean and spread of the per-cycle velocity over ``repeats`` runs of ``cycles`` cycles,
+    and the runs (they also start the gait's online estimate)."""
     runs = [evaluator.run(pairs, cycles) for _ in range(repeats)]
     return velocity_from(runs, evaluator.step_delay), runs

@@ -211,7 +211,7 @@ DECODERS: dict[object, Callable[[object, str], Any]] = {
     str | None: _optional(_text),
     tuple[str, ...]: _texts,
     Reward: lambda value, where: reward_from_dict(_mapping(value, where), where),
-    Pairs: lambda value, where: _pairs(value, where),
+    Pairs: _pairs,
     tuple[Pairs, ...]: lambda value, where: tuple(_pairs(v, where) for v in _list(value, where)),
 }
 

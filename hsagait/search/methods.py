@@ -263,7 +263,7 @@ class Measurements:
         key = _key(pairs)
         self.seen.setdefault(key, []).append(reward)
         self.gaits[key] = dict(pairs)
-        mean = statistics.fmean(self.seen[key])
+        mean = self.mean(key)
         improved = mean > self.best_reward
         if improved:
             self.best_reward, self.best_pairs = mean, dict(pairs)

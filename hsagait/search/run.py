@@ -27,7 +27,6 @@ from hsagait.search.evaluator import (
     ResumeEvaluator,
     RigEvaluator,
     measure_runs,
-    measure_velocity,
 )
 from hsagait.search.log import (
     DoneRecord,
@@ -68,7 +67,6 @@ __all__ = [  # the evaluator's and the publishing's names, as they were imported
     "compare_existing",
     "lock_outputs",
     "measure_runs",
-    "measure_velocity",
     "run_presets",
     "run_search",
 ]

@@ -127,13 +127,17 @@ def hsa_stroke(leg: LegConfig) -> float:
     return leg.stroke / FULL_TWIST
 
 
+def tilt_stiffness(leg: LegConfig) -> float:
+    """A leg's stiffness against tilt (N·m/rad): its four HSAs' 4kℓ² and its own bending."""
+    return 4 * leg.hsa_stiffness * leg.lever**2 + leg.bending_stiffness
+
+
 def leg_modes(leg: LegConfig, mass: float, tilt_inertia: float) -> tuple[float, float]:
     """Angular frequencies (rad/s) of a leg's extension and tilt modes: four HSA springs on
     the extension's armature plus the leg's ``mass``; their 4kℓ² plus the leg's own bending
     stiffness on the tilt's armature plus ``tilt_inertia`` (about the hip)."""
     ext = math.sqrt(4 * leg.hsa_stiffness / (EXT_ARMATURE + mass))
-    tilt_k = 4 * leg.hsa_stiffness * leg.lever**2 + leg.bending_stiffness
-    return ext, math.sqrt(tilt_k / (TILT_ARMATURE + tilt_inertia))
+    return ext, math.sqrt(tilt_stiffness(leg) / (TILT_ARMATURE + tilt_inertia))
 
 
 def leg_damping(leg: LegConfig) -> tuple[float, float]:
@@ -141,9 +145,7 @@ def leg_damping(leg: LegConfig) -> tuple[float, float]:
     ``leg.time_constant`` x the joint's stiffness (4k, and 4kℓ² + the bending stiffness),
     on top of the model's own numerical damping."""
     tau = leg.time_constant
-    return tau * 4 * leg.hsa_stiffness, tau * (
-        4 * leg.hsa_stiffness * leg.lever**2 + leg.bending_stiffness
-    )
+    return tau * 4 * leg.hsa_stiffness, tau * tilt_stiffness(leg)
 
 
 def check_leg(leg: LegConfig, mass: float, tilt_inertia: float, timestep: float) -> None:
@@ -326,8 +328,9 @@ class DatasheetDrive:
         front, left = np.tile(FRONT, 4) * leg.lever, np.tile(LEFT, 4) * leg.lever
         c, s = np.repeat(np.cos(mount_yaw), 4), np.repeat(np.sin(mount_yaw), 4)
         # The leg's tilt plane turned by its mount error (as hsa.joint_targets does).
-        m.wrap_prm[self.wrap[:, 1]] = c * front - s * left
-        m.wrap_prm[self.wrap[:, 2]] = s * front + c * left
+        pitch, roll = c * front - s * left, s * front + c * left
+        m.wrap_prm[self.wrap[:, 1]] = pitch
+        m.wrap_prm[self.wrap[:, 2]] = roll
         stroke = -np.tile(hsa.HANDEDNESS, 4) * hsa_stroke(leg)
         if leg.strength != (1.0, 1.0, 1.0, 1.0):  # (x 1.0 is exact, but skip it anyway)
             stroke = stroke * np.tile(leg.strength, 4)
@@ -339,8 +342,8 @@ class DatasheetDrive:
         m.jnt_stiffness[self.bend] = leg.bending_stiffness * np.repeat(stiffness, 2)
         if self.stop is not None and leg.contraction is not None:
             # Unworn: a stop is the HSA's geometry, not its spring.
-            m.wrap_prm[self.stop_wrap[:, 1]] = c * front - s * left
-            m.wrap_prm[self.stop_wrap[:, 2]] = s * front + c * left
+            m.wrap_prm[self.stop_wrap[:, 1]] = pitch
+            m.wrap_prm[self.stop_wrap[:, 2]] = roll
             m.tendon_range[self.stop, 0] = rest - np.tile(leg.contraction, 4)
             m.tendon_range[self.stop, 1] = rest + 1.0
         m.jnt_stiffness[self.horn_joint] = twist_stiffness() * per_hsa
