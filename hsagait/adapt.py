@@ -53,7 +53,7 @@ from hsagait.config import AdaptConfig, RobotConfig
 from hsagait.errors import GaitError, HsagaitError
 from hsagait.fileio import OutputLock, atomic_write_text, load_yaml_text, set_yaml_key
 from hsagait.gait import Estimate, Gait, OnlineVelocity, Velocity, parse_gait
-from hsagait.library import Located, is_shipped, user_copy, user_folder
+from hsagait.library import is_shipped, locate, user_copy
 
 Triple = tuple[float, float, float]
 AXIS_NAMES = ("x", "y", "theta")
@@ -417,7 +417,7 @@ def update_online(
         return Saved(path, gait.name, before, None, added, walked, problem, copied_from=copied)
 
     if is_shipped(path):
-        found = Located(path, user_folder(config) / path.name)
+        found = locate(path, config)
         if found.user.exists():
             path = found.user
         else:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import fcntl
+import functools
 import io
 import math
 import os
@@ -385,7 +386,7 @@ def update_yaml_document(text: str, data: Mapping[Any, Any]) -> str:
     rt = YAML(typ="rt")
     rt.preserve_quotes = True
     rt.width = 100
-    rt.representer.add_representer(float, _represent_float)
+    _register_float()
     try:
         doc = rt.load(text) if text.strip() else None
     except RuamelError:
@@ -402,7 +403,8 @@ def update_yaml_document(text: str, data: Mapping[Any, Any]) -> str:
 
 def _float_text(value: float) -> str:
     """``value`` as YAML 1.1 reads a float (PyYAML, which reads these files, needs a dot in
-    the mantissa and a signed exponent: ruamel.yaml's own ``1e-10`` reads back as text)."""
+    the mantissa, which ``repr`` leaves out: ruamel.yaml's own ``1e-10`` reads back as text;
+    ``repr`` signs the exponent itself)."""
     if math.isnan(value):
         return ".nan"
     if math.isinf(value):
@@ -411,13 +413,20 @@ def _float_text(value: float) -> str:
     mantissa, e, exponent = text.partition("e")
     if "." not in mantissa:
         mantissa += ".0"
-    if e and exponent[0] not in "+-":
-        exponent = "+" + exponent
     return mantissa + e + exponent
 
 
 def _represent_float(representer: Any, value: float) -> Any:
     return representer.represent_scalar("tag:yaml.org,2002:float", _float_text(value))
+
+
+@functools.cache
+def _register_float() -> None:
+    """Floats as :func:`_float_text` writes them, once (add_representer sets the round-trip
+    representer class for the whole process, not one YAML instance)."""
+    from ruamel.yaml.representer import RoundTripRepresenter
+
+    RoundTripRepresenter.add_representer(float, _represent_float)
 
 
 _TOP_KEY = re.compile(r"([A-Za-z_][\w-]*)\s*:(\s|$)")

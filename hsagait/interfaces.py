@@ -79,8 +79,12 @@ class Clock(Protocol):
 StateFault = Callable[[int | None, str], Exception]
 
 
-def _rig_fault(servo: int | None, problem: str) -> RigError:
-    return RigError(problem if servo is None else f"servo {servo}: {problem}")
+def servo_fault(error: Callable[[str], Exception]) -> StateFault:
+    """The fault maker of :func:`check_states` that raises ``error`` naming the servo."""
+    return lambda servo, problem: error(problem if servo is None else f"servo {servo}: {problem}")
+
+
+_rig_fault = servo_fault(RigError)
 
 
 def check_states(states: Sequence[float], fault: StateFault = _rig_fault) -> list[float]:

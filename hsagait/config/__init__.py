@@ -11,7 +11,6 @@ Every error names the file, the field (dotted path), the bad value and what is a
 
 from hsagait.config.hardware import (
     N_SERVOS,
-    SERVO_DEFAULT_FIELDS,
     SERVOS_PER_LEG,
     BodyConfig,
     SerialConfig,
@@ -63,7 +62,6 @@ __all__ = [
     "N_SERVOS",
     "ROBOT_KINDS",
     "SERVOS_PER_LEG",
-    "SERVO_DEFAULT_FIELDS",
     "SERVO_MODELS",
     "SERVO_VOLTAGE_RANGE",
     "STEP_DELAY_RANGE",

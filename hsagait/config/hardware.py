@@ -15,8 +15,6 @@ from hsagait.config.validation import SECTION, Invalid, Number, Positive, Text, 
 
 N_SERVOS = 16
 SERVOS_PER_LEG = 4
-# ``servo_defaults`` sets every servo's fields but its channel (servo index = channel).
-SERVO_DEFAULT_FIELDS = ("pulse_us", "direction")
 
 
 @dataclass(frozen=True, config=SECTION)

@@ -6,6 +6,7 @@ method layers read the config but may not import a device package.)
 
 from __future__ import annotations
 
+import typing
 from typing import Annotated, Literal
 
 from pydantic import Field
@@ -15,7 +16,8 @@ from hsagait.config.tracking import Distortion, Tilt
 from hsagait.config.validation import SECTION, Flag, Number, Positive, Whole
 
 MAX_SEED = 1_000_000
-SERVO_MODELS = ("datasheet", "lag")
+ServoModel = Literal["datasheet", "lag"]
+SERVO_MODELS: tuple[str, ...] = typing.get_args(ServoModel)
 SERVO_VOLTAGE_RANGE = (4.8, 6.0)  # V: the Power HD 1440A datasheet's two operating points
 Image = Annotated[Whole, Field(ge=16, le=8192)]
 Seconds = Annotated[Number, Field(ge=1e-3, le=10.0)]
@@ -66,7 +68,7 @@ class SimCameraConfig:
 class ServoConfig:
     """``sim.servo``: how the simulated servos move (see hsagait/sim/servo.py)."""
 
-    model: Literal["datasheet", "lag"] = "datasheet"  # datasheet (slew and torque limited) or
+    model: ServoModel = "datasheet"  # datasheet (slew and torque limited) or
     # lag (first-order lag)
     voltage: Annotated[Number, Field(ge=SERVO_VOLTAGE_RANGE[0], le=SERVO_VOLTAGE_RANGE[1])] = 4.8
     speed_s_per_60deg: Seconds | None = None  # s per 60° at no load; None: datasheet at voltage

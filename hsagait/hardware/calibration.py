@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 from hsagait.config import N_SERVOS, ServoCalibration
 from hsagait.errors import HardwareError
-from hsagait.interfaces import check_states
+from hsagait.interfaces import check_states, servo_fault
 
 
 def effective_state(state: float, servo: ServoCalibration, travel_limit: float) -> float:
@@ -56,16 +56,12 @@ def servo_limits(servo: ServoCalibration, travel_limit: float) -> tuple[int, int
     return min(a, b), round(servo.pulse_us[1]), max(a, b)
 
 
-def _fault(servo: int | None, problem: str) -> HardwareError:
-    return HardwareError(problem if servo is None else f"servo {servo}: {problem}")
-
-
 def states_to_pulses(
     states: Sequence[float], servos: Sequence[ServoCalibration], travel_limit: float
 ) -> list[int]:
     """16 servo states (checked by :func:`~hsagait.interfaces.check_states`, errors as
     HardwareError) -> 16 pulses indexed by PCA9685 channel."""
-    values = check_states(states, _fault)
+    values = check_states(states, servo_fault(HardwareError))
     if len(servos) != N_SERVOS:
         raise HardwareError(f"expected {N_SERVOS} servo calibrations, got {len(servos)}")
     pulses = [0] * N_SERVOS
