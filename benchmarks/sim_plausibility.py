@@ -1,6 +1,7 @@
 """Plausibility figures of the simulated HSABot against the paper's, for docs/simulator.md.
 
-Run: python benchmarks/sim_plausibility.py [--seeds N] [--quick] [--servo lag]
+Run: python benchmarks/sim_plausibility.py [--seeds N] [--quick] [--servo lag] [--config FILE]
+     [--set sim.KEY=VALUE]...
 (2-15 min for 10 robots on one core, by the machine; --quick: 3 robots, 0.1 s steps only, no wear)
 
 On the packaged default robot (noise 1, variation 0.2, ground-truth poses), for robots seeds
@@ -24,13 +25,17 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+from walk_calibration import with_setting
 
 from hsagait.config import RobotConfig, ServoConfig, load_config
+from hsagait.errors import HsagaitError
 from hsagait.evaluate import evaluate
 from hsagait.factory import make_sim_rig
 from hsagait.gait import Gait, describe_pairs, gait_from_pairs, load_gait, neutral_pairs
@@ -326,8 +331,17 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10, help="robots: seeds 0..N-1")
     parser.add_argument("--quick", action="store_true", help="3 robots, 0.1 s steps, no wear")
     parser.add_argument("--servo", choices=("datasheet", "lag"), default=None)
+    parser.add_argument("--config", type=Path, help="robot config (default: the packaged one)")
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="sim.KEY=VALUE", help="repeatable"
+    )
     args = parser.parse_args()
-    base = load_config(search_cwd=False).with_sim(pose="truth")
+    try:
+        base = load_config(args.config, search_cwd=False).with_sim(pose="truth")
+        for setting in args.set:
+            base = with_setting(base, setting)
+    except (HsagaitError, ValueError) as e:
+        sys.exit(f"sim_plausibility: {e}")
     if args.servo:
         base = base.with_sim(servo=ServoConfig(model=args.servo))
     n = 3 if args.quick else args.seeds

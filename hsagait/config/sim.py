@@ -39,6 +39,7 @@ LEG_BENDING_STIFFNESS = 7.874149659863946
 
 LegStrength = Annotated[Number, Field(ge=LEG_STRENGTH_RANGE[0], le=LEG_STRENGTH_RANGE[1])]
 LegContraction = Annotated[Number, Field(ge=LEG_CONTRACTION_RANGE[0], le=LEG_CONTRACTION_RANGE[1])]
+LegName = Literal["A", "B", "C", "D"]
 
 
 @dataclass(frozen=True, config=SECTION)
@@ -100,6 +101,9 @@ class LegConfig:
     time_constant: Annotated[
         Number, Field(ge=LEG_TIME_CONSTANT_RANGE[0], le=LEG_TIME_CONSTANT_RANGE[1])
     ] = 0.0  # s: the leg's viscous lag, damping = this x the leg joints' stiffness; 0: none
+    turned: tuple[LegName, ...] = ()
+    # legs mounted half a turn about their axis: the swept HSA i sits at position
+    # TURNED[i] (0 <-> 2, 1 <-> 3), so ``strength`` and ``contraction`` apply turned
 
 
 @dataclass(frozen=True, config=SECTION)

@@ -7,11 +7,13 @@ longer). The bench welds the simulated body in the air with contacts off and gra
 pushes each foot up by a quarter of the robot's weight (the fixture's load), commands each
 row's angles as states ``angle / 180``, settles, and reads the foot's displacement from its
 neutral position in the body frame, turned into the table's frame (a half turn about the leg:
-x and y change sign).
+x and y change sign). The table is quasi-static, so the bench leaves out the legs' viscous lag
+(``sim.leg.time_constant``): damping changes how fast a leg settles, not where.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -24,6 +26,7 @@ import numpy as np
 from hsagait.config import RobotConfig
 from hsagait.errors import ConfigError, HsagaitError
 from hsagait.sim.params import N_LEGS
+from hsagait.sim.servo import TURNED
 from hsagait.sim.world import LEG_BODIES, SimWorld
 
 COLUMNS = 7  # a0..a3 (degrees), x, y, z (metres)
@@ -31,8 +34,11 @@ ANGLE_MAX = 180.0  # degrees: angle / ANGLE_MAX is the servo state
 SETTLE = 1.5  # s of simulated time at each table point (the sweep's own settling time)
 NEUTRAL = 0.5  # the state of a leg that is not benched
 BENCH_LEG = 0  # leg A: the leg benched alone when the legs differ (``varied``)
-# Body frame -> table frame: a half turn about the leg's axis (x and y change sign).
+# Body frame -> table frame: a half turn about the leg's axis (x and y change sign); a leg
+# mounted turned (``sim.leg.turned``) is already turned so, and its HSAs are commanded in the
+# swept leg's order.
 TABLE_FRAME = np.array([-1.0, -1.0, 1.0])
+HALF_TURN = np.array([-1.0, -1.0, 1.0])
 WELD_SOLREF = (0.005, 1.0)
 # The table's extremes (channel angles) and the component each is judged by (None: |d|).
 EXTREMES: tuple[tuple[str, tuple[float, float, float, float], int | None], ...] = (
@@ -153,7 +159,12 @@ class LegBench:
                 f"sim.servo.model: the {config.sim.servo.model} model has no HSA legs to "
                 "bench; the leg bench needs the datasheet model"
             )
-        changes: dict[str, object] = {"noise": 0.0, "wear_rate": 0.0, "tether": False}
+        changes: dict[str, object] = {
+            "noise": 0.0,
+            "wear_rate": 0.0,
+            "tether": False,
+            "leg": dataclasses.replace(config.sim.leg, time_constant=0.0),  # (quasi-static)
+        }
         if not varied:
             changes["variation"] = 0.0
         self.varied = varied
@@ -165,23 +176,24 @@ class LegBench:
         legs = [m.body(name).id for name in LEG_BODIES]
         weight = float(m.body_subtreemass[self._body]) * -float(m.opt.gravity[2])
         self.world.data.xfrc_applied[legs, 2] = weight / N_LEGS
+        turned = np.array([name in config.sim.leg.turned for name in "ABCD"])
+        self._turned = turned
+        self._frame = np.where(turned[:, None], TABLE_FRAME * HALF_TURN, TABLE_FRAME)
         self._neutral = self._settled(np.full((N_LEGS, 4), NEUTRAL))
 
     def measure(self, angles: np.ndarray) -> np.ndarray:
         """Foot displacement (n, 3) in metres, in the table's frame, at each row's angles."""
         states = table_states(np.asarray(angles, dtype=float).reshape(-1, 4))
-        per_run = 1 if self.varied else N_LEGS
+        legs = [BENCH_LEG] if self.varied else list(range(N_LEGS))
         out = np.zeros((len(states), 3))
-        for start in range(0, len(states), per_run):
-            chunk = states[start : start + per_run]
+        for start in range(0, len(states), len(legs)):
+            chunk = states[start : start + len(legs)]
+            used = legs[: len(chunk)]
             grid = np.full((N_LEGS, 4), NEUTRAL)
-            if self.varied:
-                grid[BENCH_LEG] = chunk[0]
-                feet = self._settled(grid)[[BENCH_LEG]] - self._neutral[[BENCH_LEG]]
-            else:
-                grid[: len(chunk)] = chunk
-                feet = (self._settled(grid) - self._neutral)[: len(chunk)]
-            out[start : start + len(chunk)] = feet * TABLE_FRAME
+            for leg, row in zip(used, chunk, strict=True):
+                grid[leg] = row[TURNED] if self._turned[leg] else row
+            feet = (self._settled(grid) - self._neutral)[used]
+            out[start : start + len(chunk)] = feet * self._frame[used]
         return out
 
     def _settled(self, grid: np.ndarray) -> np.ndarray:

@@ -60,6 +60,9 @@ HSA_TWIST_TORQUE = 0.1 * 0.7 * KG_CM
 # tilts it left (+roll).
 FRONT = np.array([-1.0, -1.0, 1.0, 1.0])
 LEFT = np.array([-1.0, 1.0, 1.0, -1.0])
+# A leg mounted half a turn round (``sim.leg.turned``): the HSA at position p is the swept
+# leg's HSA TURNED[p]. Handedness alternates round the leg, so the turn keeps it.
+TURNED = np.array([2, 3, 0, 1])
 
 # --- numerics (datasheet model) --------------------------------------------------------------
 # Moving inertia of the extension (kg) and tilt (kg·m²) joints, extension damping (N·s/m),
@@ -162,6 +165,13 @@ def check_leg(leg: LegConfig, mass: float, tilt_inertia: float, timestep: float)
                 f"{omega / (2 * math.pi):.0f} Hz, faster than the {timestep * 1000:g} ms step "
                 f"holds (at most {limit / (2 * math.pi):.0f} Hz); make the leg softer"
             )
+
+
+def per_position(leg: LegConfig, values: tuple[float, float, float, float]) -> np.ndarray:
+    """One of ``leg``'s per-HSA arrays (``strength``, ``contraction``) at each leg's four
+    positions, (4 legs, 4): the swept leg's order, turned on the legs in ``leg.turned``."""
+    row = np.asarray(values, dtype=float)
+    return np.array([row[TURNED] if name in leg.turned else row for name in "ABCD"])
 
 
 def twist_stiffness() -> float:
@@ -333,7 +343,7 @@ class DatasheetDrive:
         m.wrap_prm[self.wrap[:, 2]] = roll
         stroke = -np.tile(hsa.HANDEDNESS, 4) * hsa_stroke(leg)
         if leg.strength != (1.0, 1.0, 1.0, 1.0):  # (x 1.0 is exact, but skip it anyway)
-            stroke = stroke * np.tile(leg.strength, 4)
+            stroke = stroke * per_position(leg, leg.strength).ravel()
         m.wrap_prm[self.wrap[:, 3]] = stroke * strength.ravel()
         per_hsa = np.repeat(stiffness, 4)
         m.tendon_stiffness[self.tendon] = leg.hsa_stiffness * per_hsa
@@ -344,7 +354,7 @@ class DatasheetDrive:
             # Unworn: a stop is the HSA's geometry, not its spring.
             m.wrap_prm[self.stop_wrap[:, 1]] = pitch
             m.wrap_prm[self.stop_wrap[:, 2]] = roll
-            m.tendon_range[self.stop, 0] = rest - np.tile(leg.contraction, 4)
+            m.tendon_range[self.stop, 0] = rest - per_position(leg, leg.contraction).ravel()
             m.tendon_range[self.stop, 1] = rest + 1.0
         m.jnt_stiffness[self.horn_joint] = twist_stiffness() * per_hsa
         # Relaxed (servos off): no drive, the horns free against the HSAs' twist.

@@ -188,3 +188,20 @@ def test_sim_legs_bad_input_gets_one_line(tmp_path, monkeypatch, args, pattern) 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "bad.csv").write_text(f"{GOOD}\n1,2,3\n")
     one_line_error(run(*args), pattern)
+
+
+def test_a_turned_leg_benches_as_the_swept_leg(config: RobotConfig) -> None:
+    """The bench commands a turned leg's HSAs in the swept order and turns its foot back, so
+    an asymmetric leg benches the same on every leg, turned or not."""
+    import dataclasses
+
+    leg = dataclasses.replace(config.sim.leg, strength=(0.7, 0.8, 1.0, 1.2))
+    rows = np.array(SMALL[1:5], dtype=float)  # four rows: one on each leg
+    plain = LegBench(config.with_sim(leg=leg)).measure(rows)
+    turned = LegBench(config.with_sim(leg=dataclasses.replace(leg, turned=("C", "D"))))
+    assert np.allclose(turned.measure(rows), plain, atol=2e-5)
+    # The order matters: the same rows with the HSAs taken turned bench otherwise.
+    assert (
+        np.max(np.abs(LegBench(config.with_sim(leg=leg)).measure(rows[:, [2, 3, 0, 1]]) - plain))
+        > 1e-3
+    )

@@ -200,3 +200,25 @@ def test_a_leg_too_stiff_for_the_timestep_gets_one_line(tmp_path: Path, monkeypa
     )
     (tmp_path / "bendy.yaml").write_text("sim:\n  leg: {bending_stiffness: 99.0}\n")
     one_line_error(run("--config", "bendy.yaml", "sim", "legs"), r"the leg's tilt mode")
+
+
+def test_a_turned_leg_carries_the_swept_hsas_half_a_turn_round(config) -> None:
+    """``sim.leg.turned``: on a turned leg the HSA at position p is the swept leg's HSA
+    ``[2, 3, 0, 1][p]`` (its strength and contraction stop), the other legs keep the order."""
+    from hsagait.sim import servo
+    from hsagait.sim.world import SimWorld
+
+    leg = dataclasses.replace(
+        config.sim.leg, strength=(0.8, 0.9, 1.0, 1.1), contraction=(0.001, 0.002, 0.003, 0.004)
+    )
+    nominal = config.with_sim(variation=0.0)
+    plain = SimWorld(nominal.with_sim(leg=leg))
+    turned = SimWorld(nominal.with_sim(leg=dataclasses.replace(leg, turned=("C", "D"))))
+    for world in (plain, turned):
+        assert isinstance(world.drive, servo.DatasheetDrive) and world.drive.stop is not None
+    stroke = [w.model.wrap_prm[w.drive.wrap[:, 3]].reshape(4, 4) for w in (plain, turned)]
+    stop = [w.model.tendon_range[w.drive.stop, 0].reshape(4, 4) for w in (plain, turned)]
+    for a, b in (stroke, stop):
+        assert np.array_equal(b[:2], a[:2])  # A and B as swept
+        assert np.array_equal(b[2:], a[2:][:, [2, 3, 0, 1]])  # C and D turned
+        assert not np.array_equal(b[2:], a[2:])  # (the arrays differ: the test can fail)
