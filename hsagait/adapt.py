@@ -26,8 +26,8 @@ for mixed ones); the estimate's standard error is ``std / sqrt(weight)``.
 
 **Drift**: the online mean has left the measured band when, on some axis, it is more than
 ``adapt.drift_sigmas`` combined deviations from the measured mean (the measured run-to-run
-spread and the online standard error added in quadrature; skipped without a measured
-spread), or when the gait's motion along its own axis changed by more than
+spread, the online standard error and the measured mean's sampling error judged by the
+gait's per-cycle spread in use, added in quadrature; skipped without a measured spread), or when the gait's motion along its own axis changed by more than
 ``adapt.drift_relative`` of its measured value (the change is signed by the measured
 motion: -30 % is a gait that now moves 30 % less its own way). Neither is judged before
 the estimate has ``adapt.min_cycles`` cycles, the point from which commands also use it in
@@ -305,13 +305,21 @@ def compare(
     axis: int,
     settings: AdaptConfig,
     cycles: int = 0,
+    in_use_std: Triple | None = None,
 ) -> Drift:
-    """The drift of ``now_mean`` (standard error ``now_se``) from the measured ``reference``."""
+    """The drift of ``now_mean`` (standard error ``now_se``) from the measured ``reference``.
+
+    ``in_use_std`` is the gait's per-cycle spread in use (the online estimate's): the
+    reference mean's own sampling error is judged by it too, ``in_use_std / sqrt(cycles x
+    repeats)`` of the measurement, since a few back-to-back runs on a quiet robot understate
+    how much a gait varies in use (after other gaits, anywhere on the table)."""
     sigmas: list[float | None] = [None, None, None]
     if reference.std is not None:
+        samples = max(1, reference.cycles * reference.repeats)
         for a in range(3):
             se = 0.0 if now_se is None else now_se[a]
-            band = math.hypot(reference.std[a], se)
+            sampling = 0.0 if in_use_std is None else in_use_std[a] / math.sqrt(samples)
+            band = math.hypot(reference.std[a], se, sampling)
             if band > 0:
                 sigmas[a] = abs(now_mean[a] - reference.mean[a]) / band
     base = reference.mean[axis]
@@ -351,6 +359,7 @@ def drift_of(gait: Gait, config: RobotConfig) -> Drift | None:
         primary_axis(gait, config.body_length),
         config.adapt,
         steady.cycles,
+        steady.std,
     )
 
 
