@@ -26,9 +26,10 @@ for mixed ones); the estimate's standard error is ``std / sqrt(weight)``.
 
 **Drift**: the online mean has left the measured band when, on some axis, it is more than
 ``adapt.drift_sigmas`` combined deviations from the measured mean (the measured run-to-run
-spread, the online standard error and the measured mean's sampling error judged by the
-gait's per-cycle spread in use, added in quadrature; skipped without a measured spread), or when the gait's motion along its own axis changed by more than
-``adapt.drift_relative`` of its measured value (the change is signed by the measured
+spread, the online standard error, the measured mean's sampling error judged by the gait's
+per-cycle spread in use and ``adapt.drift_context`` of its motion, added in quadrature;
+skipped without a measured spread), or when the gait's motion along its own axis changed by
+more than ``adapt.drift_relative`` of its measured value (the change is signed by the measured
 motion: -30 % is a gait that now moves 30 % less its own way). Neither is judged before
 the estimate has ``adapt.min_cycles`` cycles, the point from which commands also use it in
 place of the measured velocity.
@@ -306,20 +307,30 @@ def compare(
     settings: AdaptConfig,
     cycles: int = 0,
     in_use_std: Triple | None = None,
+    context: float = 0.0,
+    body_length: float = 0.15,
 ) -> Drift:
     """The drift of ``now_mean`` (standard error ``now_se``) from the measured ``reference``.
 
     ``in_use_std`` is the gait's per-cycle spread in use (the online estimate's): the
     reference mean's own sampling error is judged by it too, ``in_use_std / sqrt(cycles x
     repeats)`` of the measurement, since a few back-to-back runs on a quiet robot understate
-    how much a gait varies in use (after other gaits, anywhere on the table)."""
+    how much a gait varies in use (after other gaits, anywhere on the table). ``context`` is
+    the fraction of the gait's motion by which its use differs from its clean measurement
+    anyway (``adapt.drift_context``): the motion is the measured speed of a point half a
+    ``body_length`` from the centre, per cycle, on x and y, and that over the half length on
+    theta."""
     sigmas: list[float | None] = [None, None, None]
     if reference.std is not None:
         samples = max(1, reference.cycles * reference.repeats)
+        lever = body_length / 2
+        m = reference.mean
+        motion = math.hypot(m[0], m[1]) + abs(m[2]) * lever  # m per cycle
         for a in range(3):
             se = 0.0 if now_se is None else now_se[a]
             sampling = 0.0 if in_use_std is None else in_use_std[a] / math.sqrt(samples)
-            band = math.hypot(reference.std[a], se, sampling)
+            floor = context * (motion if a < 2 else motion / lever)
+            band = math.hypot(reference.std[a], se, sampling, floor)
             if band > 0:
                 sigmas[a] = abs(now_mean[a] - reference.mean[a]) / band
     base = reference.mean[axis]
@@ -360,6 +371,8 @@ def drift_of(gait: Gait, config: RobotConfig) -> Drift | None:
         config.adapt,
         steady.cycles,
         steady.std,
+        config.adapt.drift_context,
+        config.body_length,
     )
 
 

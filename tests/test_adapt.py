@@ -14,12 +14,14 @@ import pytest
 from hsagait.adapt import (
     Recorder,
     Sample,
+    compare,
     drift_of,
     estimate_from,
     fold,
     in_use,
     notes_for,
     primary_axis,
+    standard_error,
     update_online,
 )
 from hsagait.config import RobotConfig
@@ -154,7 +156,9 @@ def test_drift_by_relative_change_of_the_gaits_own_axis(config: RobotConfig):
 
 
 def test_drift_by_sigmas_on_another_axis(config: RobotConfig):
-    # Sideways 1 mm/cycle: 5 measured deviations off (0.2 mm), the speed unchanged.
+    # Sideways 1 mm/cycle: 5 measured deviations off (0.2 mm), the speed unchanged (one run
+    # of 40 cycles has no spread, and no context allowance here: the measured band alone).
+    config = replace(config, adapt=replace(config.adapt, drift_context=0.0))
     drift = drift_of(_gait(config, (0.004, 0.001, 0.0), 40), config)
     assert drift is not None and drift.flagged and not drift.by_relative
     assert drift.by_sigma == [1]
@@ -162,6 +166,38 @@ def test_drift_by_sigmas_on_another_axis(config: RobotConfig):
     assert "y +1.00 mm/cycle" in drift.summary()
     strict = replace(config, adapt=replace(config.adapt, drift_sigmas=6.0))
     assert not drift_of(_gait(config, (0.004, 0.001, 0.0), 40), strict).flagged  # type: ignore[union-attr]
+
+
+def test_the_band_holds_the_in_use_spread_and_the_context_of_use(config: RobotConfig):
+    """The measured mean's own sampling error judged by the gait's per-cycle spread in use,
+    and ``adapt.drift_context`` of its motion, widen the band in quadrature with the
+    measured spread and the online standard error (the README's session on 20 fresh robots:
+    benchmarks/drift_alarms.py)."""
+    measured = Velocity((0.004, 0.0, 0.02), (0.0002, 0.0002, 0.002), 10, 5, 0.1)
+    runs = [sample((0.004, 0.001 + 0.002 * (k % 2), 0.02), 1, k=k) for k in range(40)]
+    online = fold(None, runs, half_life=1e12)
+    assert online is not None and online.steady is not None and online.steady.std is not None
+    steady = online.steady
+    se = standard_error(steady)
+    assert se is not None
+    bare = compare(measured, steady.mean, se, 0, config.adapt, 40)
+    assert bare.sigmas[1] == pytest.approx(0.002 / math.hypot(0.0002, se[1]))
+    in_use = compare(measured, steady.mean, se, 0, config.adapt, 40, steady.std)
+    sampling = steady.std[1] / math.sqrt(10 * 5)
+    assert in_use.sigmas[1] == pytest.approx(0.002 / math.hypot(0.0002, se[1], sampling))
+    # Context: 5 % of the motion of a point half a body length out (x 4 mm + theta 20 mrad
+    # at 75 mm: 5.5 mm a cycle) on y; on theta the same over the 75 mm.
+    ctx = compare(measured, steady.mean, se, 0, config.adapt, 40, None, 0.05, 0.15)
+    motion = 0.004 + 0.02 * 0.075
+    assert ctx.sigmas[1] == pytest.approx(0.002 / math.hypot(0.0002, se[1], 0.05 * motion))
+    assert ctx.sigmas[2] == pytest.approx(0.0)
+    assert in_use.sigmas[1] < bare.sigmas[1] and ctx.sigmas[1] < bare.sigmas[1]
+    # drift_of passes both, with the config's context.
+    gait = _gait(config, (0.004, 0.0, 0.0), 1).with_(online=online, velocity=measured)
+    drift = drift_of(gait, config)
+    assert drift is not None
+    floor = config.adapt.drift_context * motion
+    assert drift.sigmas[1] == pytest.approx(0.002 / math.hypot(0.0002, se[1], sampling, floor))
 
 
 def test_notes_name_the_online_velocities_and_the_drifted_gaits(config: RobotConfig, tmp_path):

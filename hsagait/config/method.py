@@ -86,6 +86,8 @@ class AdaptConfig:
     # deviations outside the measured band
     drift_relative: Annotated[Number, Field(ge=0.001, le=100.0)]  # ... or the primary axis
     # changed by this fraction
+    drift_context: Annotated[Number, Field(ge=0.0, le=10.0)]  # in use a gait differs from
+    # its clean measurement by about this fraction of its motion: part of the band
 
 
 # How each mirror image of the robot changes a body velocity (vx, vy, vtheta): reflected

@@ -124,6 +124,8 @@ adapt:                # online gait velocities, learned from every run (docs/ada
   min_cycles: 10      # steady cycles an online estimate needs before commands use it
   drift_sigmas: 3.0   # drift: the online mean this many deviations outside the measured band,
   drift_relative: 0.25  # or the gait's own axis changed by this fraction of its measured value
+  drift_context: 0.05   # in use (after other gaits, anywhere on the table) a gait differs from
+                        # its clean measurement by about this fraction of its motion: in the band
 
 trace:
   tolerance: [0.05, 0.05, 0.05]   # m, m, rad: drift that triggers a corrective gait
