@@ -11,11 +11,11 @@ immutable; to change a part (a test's pose source, say) wrap it with :meth:`Rig.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Protocol
 
-from hsagait.config import RobotConfig
+from hsagait.config import RobotConfig, SimFault
 from hsagait.interfaces import Clock, PoseSource, Robot
 
 
@@ -30,10 +30,14 @@ class RigIdentity:
 
 
 class SimulatorControls(Protocol):
-    """What only a simulated robot offers: wear it, set it down, carry it back."""
+    """What only a simulated robot offers: wear it, damage it, set it down, carry it back."""
 
     def age(self, hours: float) -> None:
         """Wear the robot as ``hours`` of walking would, without simulating them."""
+        ...
+
+    def inject(self, faults: Sequence[SimFault]) -> None:
+        """Put ``faults`` in effect now, in place of those before (docs/simulator.md)."""
         ...
 
     def place(self, xy: tuple[float, float], theta: float) -> None:

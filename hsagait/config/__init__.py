@@ -50,6 +50,7 @@ from hsagait.config.sim import (
     ServoConfig,
     SimCameraConfig,
     SimConfig,
+    SimFault,
 )
 from hsagait.config.tracking import INTRINSICS, MAX_TILT, TAG_FAMILIES, CameraConfig, TagsConfig
 from hsagait.errors import ConfigError  # raised by every loader here
@@ -81,6 +82,7 @@ __all__ = [
     "ServoConfig",
     "SimCameraConfig",
     "SimConfig",
+    "SimFault",
     "Symmetry",
     "TagsConfig",
     "TraceConfig",

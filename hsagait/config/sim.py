@@ -9,11 +9,11 @@ from __future__ import annotations
 import typing
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, Strict, model_validator
 from pydantic.dataclasses import dataclass
 
 from hsagait.config.tracking import Distortion, Tilt
-from hsagait.config.validation import SECTION, Flag, Number, Positive, Whole
+from hsagait.config.validation import SECTION, Flag, Number, Positive, Unit, Whole, invalid
 
 MAX_SEED = 1_000_000
 ServoModel = Literal["datasheet", "lag"]
@@ -106,6 +106,57 @@ class LegConfig:
     # TURNED[i] (0 <-> 2, 1 <-> 3), so ``strength`` and ``contraction`` apply turned
 
 
+ServoId = Annotated[str, Strict(), Field(pattern=r"^[A-D][0-3]$")]  # leg and actuator: A0-D3
+FaultKind = Literal["dead", "limp", "stuck", "weak", "torn"]
+FAULT_KINDS: tuple[str, ...] = typing.get_args(FaultKind)
+# What each kind names (besides ``kind``): dead (holds its last angle), limp (unpowered),
+# stuck (at ``state``) and torn (its HSA loses its stiffness) a servo; weak a leg at
+# ``strength`` (a fraction of its strokes).
+FAULT_FIELDS = {
+    "dead": ("servo",),
+    "limp": ("servo",),
+    "stuck": ("servo", "state"),
+    "torn": ("servo",),
+    "weak": ("leg", "strength"),
+}
+
+
+@dataclass(frozen=True, config=SECTION)
+class SimFault:
+    """One fault of the simulated robot (``sim.faults``; docs/simulator.md, *Faults*)."""
+
+    kind: FaultKind
+    servo: ServoId | None = None
+    leg: LegName | None = None
+    state: Unit | None = None
+    strength: Annotated[Number, Field(ge=0.0, lt=1.0)] | None = None
+
+    @model_validator(mode="after")
+    def _fields_of_kind(self) -> SimFault:
+        # Hand-written: which fields a fault needs depends on its kind.
+        needs = FAULT_FIELDS[self.kind]
+        for name in ("servo", "leg", "state", "strength"):
+            given = getattr(self, name) is not None
+            if given != (name in needs):
+                verb = "takes no" if given else "needs"
+                kinds = describe_fault_fields()
+                raise invalid(f"a {self.kind} fault {verb} {name} ({kinds})", name)
+        return self
+
+    def describe(self) -> str:
+        """``dead A1``, ``stuck C2 at 0.8``, ``weak B at 40 %``: for messages."""
+        if self.kind == "weak":
+            return f"weak {self.leg} at {100 * (self.strength or 0.0):g} %"
+        if self.kind == "stuck":
+            return f"stuck {self.servo} at {self.state:g}"
+        return f"{self.kind} {self.servo}"
+
+
+def describe_fault_fields() -> str:
+    """The kinds and what each needs, for messages."""
+    return "; ".join(f"{kind}: {', '.join(names)}" for kind, names in FAULT_FIELDS.items())
+
+
 @dataclass(frozen=True, config=SECTION)
 class SimConfig:
     seed: Annotated[Whole, Field(ge=0, le=MAX_SEED)]
@@ -119,3 +170,4 @@ class SimConfig:
     camera: SimCameraConfig
     servo: ServoConfig
     leg: LegConfig
+    faults: tuple[SimFault, ...] = ()

@@ -171,3 +171,5 @@ sim:
     bending_stiffness: 7.874149659863946  # N·m/rad: the leg's own, beyond its HSAs' (10 - 4kℓ²)
     strength: [1.0, 1.0, 1.0, 1.0]  # each HSA's stroke relative to `stroke`
     contraction: null       # m below neutral each HSA can shorten, 4 values; null: no stop
+  faults: []                # a damaged robot (docs/simulator.md, Faults), e.g.
+                            # [{kind: dead, servo: A1}, {kind: weak, leg: B, strength: 0.4}]

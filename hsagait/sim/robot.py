@@ -8,6 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from hsagait.config import SimFault
 from hsagait.errors import RigError, TagNotVisible
 from hsagait.interfaces import NEUTRAL, Pose, check_states
 from hsagait.sim.world import SimWorld
@@ -90,6 +91,10 @@ class SimControls:
         if not hours >= 0:
             raise RigError(f"age: hours {hours!r} must be a number >= 0")
         self.world.age(float(hours))
+
+    def inject(self, faults: Sequence[SimFault]) -> None:
+        """Damage the robot now: ``faults`` in place of those before (``()``: healthy)."""
+        self.world.inject(faults)
 
     def place(self, xy: tuple[float, float], theta: float) -> None:
         self.world.place(xy, theta)

@@ -332,8 +332,11 @@ class DatasheetDrive:
         rest_length: np.ndarray,
         *,
         relaxed: bool,
+        limp: np.ndarray | None = None,
+        hsa_stiffness: np.ndarray | None = None,
     ) -> None:
-        """Per-robot and worn parameters: HSA strokes and stiffnesses, tilt planes, rest."""
+        """Per-robot and worn parameters: HSA strokes and stiffnesses, tilt planes, rest;
+        ``limp`` servos (4, 4) undriven and ``hsa_stiffness`` multipliers (4, 4) (faults)."""
         m, leg = self.model, self.leg
         front, left = np.tile(FRONT, 4) * leg.lever, np.tile(LEFT, 4) * leg.lever
         c, s = np.repeat(np.cos(mount_yaw), 4), np.repeat(np.sin(mount_yaw), 4)
@@ -346,6 +349,8 @@ class DatasheetDrive:
             stroke = stroke * per_position(leg, leg.strength).ravel()
         m.wrap_prm[self.wrap[:, 3]] = stroke * strength.ravel()
         per_hsa = np.repeat(stiffness, 4)
+        if hsa_stiffness is not None:
+            per_hsa = per_hsa * hsa_stiffness.ravel()
         m.tendon_stiffness[self.tendon] = leg.hsa_stiffness * per_hsa
         rest = np.repeat(rest_length, 4)
         m.tendon_lengthspring[self.tendon] = rest[:, None]
@@ -356,9 +361,11 @@ class DatasheetDrive:
             m.wrap_prm[self.stop_wrap[:, 2]] = roll
             m.tendon_range[self.stop, 0] = rest - per_position(leg, leg.contraction).ravel()
             m.tendon_range[self.stop, 1] = rest + 1.0
-        m.jnt_stiffness[self.horn_joint] = twist_stiffness() * per_hsa
-        # Relaxed (servos off): no drive, the horns free against the HSAs' twist.
+        m.jnt_stiffness[self.horn_joint] = twist_stiffness() * np.repeat(stiffness, 4)
+        # Relaxed (servos off) or limp: no drive, the horns free against the HSAs' twist.
         m.actuator_gainprm[self.act, 4:7] = 0.0 if relaxed else self.gains
+        if limp is not None and not relaxed:
+            m.actuator_gainprm[self.act[limp.ravel()], 4:7] = 0.0
 
     def command(self, data: mujoco.MjData, grid: np.ndarray) -> None:
         data.ctrl[self.act] = servo_angles(grid.ravel(), self.travel_limit)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Protocol
@@ -20,9 +20,10 @@ from typing import Protocol
 import mujoco
 import numpy as np
 
-from hsagait.config import RobotConfig
+from hsagait.config import RobotConfig, SimFault
 from hsagait.sim import params as robot_params
 from hsagait.sim import servo as servos
+from hsagait.sim.faults import FaultEffects
 from hsagait.sim.params import N_LEGS, RobotParams
 
 LEG_BODIES = ("leg_A", "leg_B", "leg_C", "leg_D")
@@ -145,6 +146,8 @@ class SimWorld:
         self._root_q = m.jnt_qposadr[m.joint("root").id]
         self.drive.attach(m)
         self._states = np.full((N_LEGS, 4), 0.5)
+        self._faults = tuple(sim.faults)
+        self._effects = FaultEffects.of(self._faults, self._states)
         self._relaxed = False
         self._steps = 0  # physics timesteps taken
         self._clock = 0.0  # clock time: the latest time slept to
@@ -193,7 +196,10 @@ class SimWorld:
     def set_states(self, states: np.ndarray) -> None:
         """Command all 16 servo states (already validated); counts wear."""
         grid = np.asarray(states, dtype=float).reshape(N_LEGS, 4)
-        self.params.add_travel(np.abs(grid - self._states))
+        if self._effects.any:  # a held servo does not travel
+            self.params.add_travel(np.abs(self._reached(grid) - self._reached(self._states)))
+        else:
+            self.params.add_travel(np.abs(grid - self._states))
         self._states = grid
         if self._relaxed:
             self._relaxed = False
@@ -215,13 +221,38 @@ class SimWorld:
         self.refresh_wear()
         self._set_ctrl(self._states, jitter=False)
 
+    # --- faults ---------------------------------------------------------------------------
+    @property
+    def faults(self) -> tuple[SimFault, ...]:
+        """The faults in effect (``sim.faults``, or the last :meth:`inject`)."""
+        return self._faults
+
+    def inject(self, faults: Sequence[SimFault]) -> None:
+        """Put ``faults`` in effect now, in place of those before (``()``: a healthy robot
+        again); a servo that dies holds the state it is at (hsagait/sim/faults.py)."""
+        reached = self._reached(self._states)
+        self._faults = tuple(faults)
+        self._effects = FaultEffects.of(self._faults, reached)
+        self.refresh_wear()
+        self._set_ctrl(self._states, jitter=False)
+
+    def _reached(self, grid: np.ndarray) -> np.ndarray:
+        """The states the servos take when ``grid`` is commanded, faults included."""
+        reached = self._effects.commands(grid)
+        if isinstance(self.drive, servos.LagDrive) and np.any(self._effects.limp):
+            reached = np.where(self._effects.limp, 0.5, reached)  # its HSA at its rest shape
+        return reached
+
     def refresh_wear(self) -> None:
-        """Recompute the worn actuator strengths and leg stiffnesses (after walking or aging)."""
+        """Recompute the worn actuator strengths and leg stiffnesses (after walking or aging),
+        faults included."""
         self._wear_seen = self.params.wear_hours.copy()
-        self._strength = self.params.effective_strength()
+        effects = self._effects
+        self._strength = self.params.effective_strength() * effects.strength
         stiffness = self.params.effective_stiffness()
         p = self.params
         if isinstance(self.drive, servos.LagDrive):
+            stiffness = stiffness * effects.stiffness.mean(axis=1)  # a torn HSA: its quarter
             if self._relaxed:
                 stiffness = stiffness * RELAXED_STIFFNESS
             ext_kp, tilt_kp = robot_params.EXTENSION_KP, robot_params.TILT_KP
@@ -229,7 +260,13 @@ class SimWorld:
             self.drive.refresh(self._strength, stiffness, p.mount_yaw, p.rest_length, kp=kp)
         else:
             self.drive.refresh(
-                self._strength, stiffness, p.mount_yaw, p.rest_length, relaxed=self._relaxed
+                self._strength,
+                stiffness,
+                p.mount_yaw,
+                p.rest_length,
+                relaxed=self._relaxed,
+                limp=effects.limp,
+                hsa_stiffness=effects.stiffness,
             )
 
     def _set_ctrl(self, grid: np.ndarray, *, jitter: bool) -> None:
@@ -238,6 +275,8 @@ class SimWorld:
             jitter_sd = (SERVO_JITTER_SD if lag else servos.JITTER_SD) * self.noise
             grid = grid + jitter_sd * self._noise_rng.standard_normal(grid.shape)
             grid = np.minimum(np.maximum(grid, 0.0), 1.0)  # np.clip(grid, 0, 1), cheaper
+        if self._effects.any:
+            grid = self._reached(grid)
         self.drive.command(self.data, grid)
 
     @property
