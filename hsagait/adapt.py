@@ -51,6 +51,7 @@ from pathlib import Path
 from typing import Protocol
 
 from hsagait.config import AdaptConfig, RobotConfig
+from hsagait.damage import SuddenChange, sudden_change
 from hsagait.errors import GaitError, HsagaitError
 from hsagait.fileio import OutputLock, atomic_write_text, load_yaml_text, set_yaml_key
 from hsagait.gait import Estimate, Gait, OnlineVelocity, Velocity, parse_gait
@@ -403,6 +404,7 @@ class Saved:
     drift: Drift | None = None  # the drift after the update
     drifted_before: bool = False  # flagged before it (the command said so when it began)
     copied_from: Path | None = None  # the shipped gait copied to ``path`` first
+    sudden: SuddenChange | None = None  # the gait changed suddenly within this command
 
     @property
     def newly_drifted(self) -> bool:
@@ -485,8 +487,16 @@ def update_online(
     drift = drift_of(current.with_(online=after), config)
     before = drift_of(current, config)
     flagged = before is not None and before.flagged
+    sudden = sudden_change(
+        gait.name,
+        path,
+        None if current.online is None else current.online.steady,
+        [(s.per_cycle, s.steady) for s in samples],
+        config.adapt.damage,
+        config.body_length,
+    )
     return Saved(
-        path, gait.name, current.online, after, added, walked, None, drift, flagged, copied
+        path, gait.name, current.online, after, added, walked, None, drift, flagged, copied, sudden
     )
 
 

@@ -17,6 +17,7 @@ from rich.console import Console
 
 from hsagait.adapt import Saved, drift_line, saved_line
 from hsagait.config import RobotConfig, find_user_config, load_config
+from hsagait.damage import sudden_line
 from hsagait.errors import HsagaitError, RigError
 from hsagait.factory import make_rig, rig_identity
 from hsagait.rig import Rig
@@ -306,6 +307,10 @@ def report_online(saved: Sequence[Saved]) -> int:
             )
         elif s.newly_drifted and s.drift is not None:
             err_console.print(drift_line(s.name, s.path, s.drift), markup=False, soft_wrap=True)
+    hit = [s.sudden for s in saved if s.sudden is not None]
+    sudden = sudden_line(hit, hit[0].path.parent) if hit else None
+    if sudden is not None:
+        err_console.print(sudden, markup=False, soft_wrap=True)
     return failed
 
 

@@ -29,6 +29,7 @@ from hsagait.config.loading import (
 from hsagait.config.method import (
     SYMMETRY_SIGNS,
     AdaptConfig,
+    DamageConfig,
     FilesConfig,
     SearchConfig,
     Symmetry,
@@ -73,6 +74,7 @@ __all__ = [
     "BodyConfig",
     "CameraConfig",
     "ConfigError",
+    "DamageConfig",
     "FilesConfig",
     "LegConfig",
     "RobotConfig",

@@ -77,6 +77,15 @@ class TraceConfig:
 
 
 @dataclass(frozen=True, config=SECTION)
+class DamageConfig:
+    """``adapt.damage``: when a gait changed suddenly within one command (hsagait/damage.py)."""
+
+    sigmas: Annotated[Number, Field(ge=0.1, le=1000.0)]  # combined deviations from the estimate
+    relative: Annotated[Number, Field(ge=0.001, le=100.0)]  # ... and this fraction of its motion
+    cycles: Annotated[Whole, Field(ge=1, le=1_000_000)]  # steady cycles the command needs
+
+
+@dataclass(frozen=True, config=SECTION)
 class AdaptConfig:
     """Online gait velocities (hsagait/adapt.py, docs/adaptation.md)."""
 
@@ -88,6 +97,7 @@ class AdaptConfig:
     # changed by this fraction
     drift_context: Annotated[Number, Field(ge=0.0, le=10.0)]  # in use a gait differs from
     # its clean measurement by about this fraction of its motion: part of the band
+    damage: DamageConfig
 
 
 # How each mirror image of the robot changes a body velocity (vx, vy, vtheta): reflected

@@ -126,6 +126,10 @@ adapt:                # online gait velocities, learned from every run (docs/ada
   drift_relative: 0.25  # or the gait's own axis changed by this fraction of its measured value
   drift_context: 0.05   # in use (after other gaits, anywhere on the table) a gait differs from
                         # its clean measurement by about this fraction of its motion: in the band
+  damage:               # a gait changed suddenly within one command (damage, not wear):
+    sigmas: 4.0         #   its cycles this many combined deviations off the estimate before
+    relative: 0.25      #   and by this fraction of its motion (docs/adaptation.md)
+    cycles: 4           #   steady cycles the command must have played to judge
 
 trace:
   tolerance: [0.05, 0.05, 0.05]   # m, m, rad: drift that triggers a corrective gait

@@ -37,7 +37,12 @@ Pairs = dict[str, Pair]
 # Config sections added after search logs began to record fingerprints: left out of the hash
 # while they hold the packaged default, so that a log written before them (on the same robot)
 # still resumes; a section changed from its default changes the fingerprint as any other.
-LATER_SECTIONS = (("sim", "leg"), ("sim", "faults"), ("adapt", "drift_context"))
+LATER_SECTIONS = (
+    ("sim", "leg"),
+    ("sim", "faults"),
+    ("adapt", "drift_context"),
+    ("adapt", "damage"),
+)
 
 
 @functools.cache

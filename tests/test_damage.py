@@ -1,0 +1,67 @@
+"""Telling damage from wear (hsagait/damage.py): a gait that changed suddenly within one
+command is named in one line; noise and slow change are not."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hsagait.config import DamageConfig, RobotConfig
+from hsagait.damage import motion_scale, sudden_change, sudden_line
+from hsagait.gait import Estimate
+from tests.cli import run
+
+RULE = DamageConfig(sigmas=4.0, relative=0.25, cycles=4)
+# A forward gait: 4 mm a cycle, per-cycle spread 0.5 mm, 200 cycles behind the estimate.
+BEFORE = Estimate((0.004, 0.0, 0.0), (0.0005, 0.0005, 0.005), 200, 100.0)
+PATH = Path("gaits/forward.yaml")
+
+
+def change(per_cycle: tuple[float, float, float], cycles: int):
+    return sudden_change("forward", PATH, BEFORE, [(per_cycle, cycles)], RULE, 0.15)
+
+
+def test_a_sudden_drop_is_named_with_its_axis_and_size() -> None:
+    hit = change((0.002, 0.0, 0.0), 10)
+    assert hit is not None and hit.axes == (0,) and hit.cycles == 10
+    spread = 0.0005 * (1 / 10 + 1 / 100) ** 0.5
+    assert hit.sigmas[0] == pytest.approx(0.002 / spread)
+    assert hit.fractions[0] == pytest.approx(0.5)
+    assert hit.summary() == f"x +4.00 -> +2.00 mm/cycle (-50 %, {hit.sigmas[0]:.1f} σ)"
+    line = sudden_line([hit], PATH.parent)
+    assert line is not None and line.startswith("warning: the robot changed suddenly")
+    assert "forward x +4.00 -> +2.00" in line and "`hsagait maintain gaits`" in line
+
+
+def test_noise_a_small_change_and_too_few_cycles_are_not_damage() -> None:
+    assert change((0.0041, 0.0001, 0.0), 10) is None  # within the spread
+    assert change((0.0034, 0.0, 0.0), 200) is None  # -15 %: many sigmas, but small (wear)
+    assert change((0.002, 0.0, 0.0), 3) is None  # fewer than RULE.cycles
+    assert sudden_change("forward", PATH, None, [((0.0, 0.0, 0.0), 10)], RULE, 0.15) is None
+    young = Estimate(BEFORE.mean, None, 1, 1.0)
+    assert sudden_change("forward", PATH, young, [((0.0, 0.0, 0.0), 10)], RULE, 0.15) is None
+
+
+def test_a_sideways_or_turning_change_counts_on_the_gaits_own_scale() -> None:
+    # 2 mm a cycle sideways is half the gait's motion; 40 mrad of turn is 3 mm at 75 mm.
+    assert change((0.004, 0.002, 0.0), 10).axes == (1,)  # type: ignore[union-attr]
+    assert change((0.004, 0.0, 0.04), 10).axes == (2,)  # type: ignore[union-attr]
+    assert motion_scale((0.004, 0.0, 0.0), 0.15) == pytest.approx((0.004, 0.004, 0.004 / 0.075))
+
+
+def test_play_says_when_the_robot_changed_suddenly(
+    config: RobotConfig, tmp_path: Path, monkeypatch
+) -> None:
+    """On the simulator: a healthy robot plays forward twice without a word about damage; with
+    leg C at a tenth of its strength (`sim.faults`) the next play names the change."""
+    monkeypatch.chdir(tmp_path)
+    healthy = run("play", "gaits/forward.yaml", "--cycles", "12")
+    assert healthy.exit_code == 0, healthy.output
+    again = run("play", "gaits/forward.yaml", "--cycles", "8")
+    assert again.exit_code == 0 and "changed suddenly" not in again.output
+    Path("weak.yaml").write_text("sim:\n  faults: [{kind: weak, leg: C, strength: 0.1}]\n")
+    damaged = run("--config", "weak.yaml", "play", "gaits/forward.yaml", "--cycles", "8")
+    assert damaged.exit_code == 0, damaged.output
+    lines = [ln for ln in damaged.output.splitlines() if "changed suddenly" in ln]
+    assert len(lines) == 1 and "forward x " in lines[0], damaged.output
