@@ -51,7 +51,7 @@ from pathlib import Path
 from typing import Protocol
 
 from hsagait.config import AdaptConfig, RobotConfig
-from hsagait.damage import SuddenChange, sudden_change
+from hsagait.damage import Change, command_change
 from hsagait.errors import GaitError, HsagaitError
 from hsagait.fileio import OutputLock, atomic_write_text, load_yaml_text, set_yaml_key
 from hsagait.gait import Estimate, Gait, OnlineVelocity, Velocity, parse_gait
@@ -404,7 +404,12 @@ class Saved:
     drift: Drift | None = None  # the drift after the update
     drifted_before: bool = False  # flagged before it (the command said so when it began)
     copied_from: Path | None = None  # the shipped gait copied to ``path`` first
-    sudden: SuddenChange | None = None  # the gait changed suddenly within this command
+    change: Change | None = None  # how the gait changed within this command (None: unjudged)
+
+    @property
+    def sudden(self) -> Change | None:
+        """The gait's sudden change within this command (damage, not wear), if any."""
+        return self.change if self.change is not None and self.change.sudden else None
 
     @property
     def newly_drifted(self) -> bool:
@@ -487,7 +492,7 @@ def update_online(
     drift = drift_of(current.with_(online=after), config)
     before = drift_of(current, config)
     flagged = before is not None and before.flagged
-    sudden = sudden_change(
+    change = command_change(
         gait.name,
         path,
         None if current.online is None else current.online.steady,
@@ -496,7 +501,7 @@ def update_online(
         config.body_length,
     )
     return Saved(
-        path, gait.name, current.online, after, added, walked, None, drift, flagged, copied, sudden
+        path, gait.name, current.online, after, added, walked, None, drift, flagged, copied, change
     )
 
 

@@ -25,36 +25,52 @@ from hsagait.gait import Estimate
 
 Triple = tuple[float, float, float]
 AXIS_NAMES = ("x", "y", "theta")
+# The smallest per-cycle spread a change is judged in, of the gait's motion: runs of a
+# deterministic simulated robot can repeat exactly (no spread at all).
+SPREAD_FLOOR = 0.02
+ALONG = 0.3  # of its motion: a gait moves along an axis at least this much (for percentages)
 
 
 @dataclass(frozen=True)
-class SuddenChange:
-    """How one gait changed within a command: the estimate before (``before``, per cycle), the
-    command's mean over ``cycles`` steady cycles (``now``), per-axis combined deviations and
-    the change as a fraction of the gait's motion."""
+class Change:
+    """How one gait changed within a command: the estimate before (``before``, per cycle, and
+    its per-cycle ``spread``), the command's mean over ``cycles`` steady cycles (``now``),
+    per-axis combined deviations and the change as a fraction of the gait's motion; ``axes``
+    are those that broke the rule (none: no sudden change)."""
 
     name: str
     path: Path
     before: Triple
+    spread: Triple
     now: Triple
     cycles: int
     sigmas: Triple
     fractions: Triple
     axes: tuple[int, ...]  # the axes that broke the rule
 
+    @property
+    def sudden(self) -> bool:
+        return bool(self.axes)
+
     def summary(self) -> str:
-        """``x +1.20 -> +0.40 mm/cycle (-67 %, 9.1 σ)``, for each axis that changed."""
+        """``x +4.00 -> +2.00 mm/cycle (-50 %, 9.1 σ)`` for each axis that changed; the
+        percentage (signed by the gait's motion: -50 % moves half as far its way) only on an
+        axis the gait moves along."""
         parts = []
         for a in self.axes:
             unit = "mm" if a < 2 else "mrad"
             change = ""
-            if self.before[a] != 0:
-                change = f"{100 * (self.now[a] - self.before[a]) / abs(self.before[a]):+.0f} %, "
+            if self.fractions[a] > 0 and abs(self.before[a]) >= ALONG * self._scale(a):
+                change = f"{100 * (self.now[a] - self.before[a]) / self.before[a]:+.0f} %, "
             parts.append(
                 f"{AXIS_NAMES[a]} {1000 * self.before[a]:+.2f} -> {1000 * self.now[a]:+.2f} "
                 f"{unit}/cycle ({change}{self.sigmas[a]:.1f} σ)"
             )
         return "; ".join(parts)
+
+    def _scale(self, a: int) -> float:
+        """The gait's motion on axis ``a``'s scale (from the change and its fraction)."""
+        return abs(self.now[a] - self.before[a]) / self.fractions[a]
 
 
 def motion_scale(mean: Triple, body_length: float) -> Triple:
@@ -65,17 +81,17 @@ def motion_scale(mean: Triple, body_length: float) -> Triple:
     return (motion, motion, motion / lever)
 
 
-def sudden_change(
+def command_change(
     name: str,
     path: Path,
     before: Estimate | None,
     runs: Iterable[tuple[Triple, int]],
     settings: DamageConfig,
     body_length: float,
-) -> SuddenChange | None:
-    """The sudden change of gait ``name`` whose estimate before the command was ``before``,
-    given the command's ``runs`` (per-cycle displacement, steady cycles); None when it did not
-    change suddenly or cannot be judged (too few cycles, no spread yet)."""
+) -> Change | None:
+    """How gait ``name``, whose estimate before the command was ``before``, changed given the
+    command's ``runs`` (per-cycle displacement, steady cycles); None when it cannot be judged
+    (too few cycles, no spread yet). ``.sudden`` says whether it broke the rule."""
     if before is None or before.std is None or before.cycles < settings.cycles:
         return None
     total = 0
@@ -93,19 +109,19 @@ def sudden_change(
     sigmas: list[float] = []
     fractions: list[float] = []
     for a in range(3):
-        spread = before.std[a] * math.hypot(1 / math.sqrt(total), 1 / math.sqrt(before.weight))
+        cycle_sd = max(before.std[a], SPREAD_FLOOR * scale[a])  # (a repeatable simulator)
+        spread = cycle_sd * math.hypot(1 / math.sqrt(total), 1 / math.sqrt(before.weight))
         change = abs(now[a] - before.mean[a])
         sigmas.append(change / spread if spread > 0 else (math.inf if change > 0 else 0.0))
         fractions.append(change / scale[a] if scale[a] > 0 else 0.0)
     axes = tuple(
         a for a in range(3) if sigmas[a] > settings.sigmas and fractions[a] > settings.relative
     )
-    if not axes:
-        return None
-    return SuddenChange(
+    return Change(
         name,
         path,
         before.mean,
+        before.std,
         now,
         total,
         (sigmas[0], sigmas[1], sigmas[2]),
@@ -114,14 +130,16 @@ def sudden_change(
     )
 
 
-def sudden_line(changes: Iterable[SuddenChange], folder: Path) -> str | None:
-    """The one line a command prints when gaits changed suddenly (None: none did)."""
-    hit = list(changes)
+def sudden_line(changes: Iterable[Change], folder: Path, where: str | None = None) -> str | None:
+    """The one line a command prints when gaits changed suddenly (None: none did); ``where``
+    is a clause on where the data points (hsagait/diagnose.py)."""
+    hit = [c for c in changes if c.sudden]
     if not hit:
         return None
     gaits = "; ".join(f"{c.name} {c.summary()}" for c in hit)
+    clause = f"; {where}" if where else ""
     return (
         f"warning: the robot changed suddenly, not slowly (damage, not wear?): {gaits} within "
-        f"this command; check the legs and servos (`hsagait servo`), then re-learn the gaits "
-        f"it hit with `hsagait maintain {folder}`"
+        f"this command{clause}; check the legs and servos (`hsagait servo`), then re-learn the "
+        f"gaits it hit with `hsagait maintain {folder}`"
     )

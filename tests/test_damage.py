@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from hsagait.config import DamageConfig, RobotConfig
-from hsagait.damage import motion_scale, sudden_change, sudden_line
+from hsagait.damage import command_change, motion_scale, sudden_line
 from hsagait.gait import Estimate
 from tests.cli import run
 
@@ -19,7 +19,9 @@ PATH = Path("gaits/forward.yaml")
 
 
 def change(per_cycle: tuple[float, float, float], cycles: int):
-    return sudden_change("forward", PATH, BEFORE, [(per_cycle, cycles)], RULE, 0.15)
+    """The command's change, None unless it is sudden."""
+    found = command_change("forward", PATH, BEFORE, [(per_cycle, cycles)], RULE, 0.15)
+    return found if found is not None and found.sudden else None
 
 
 def test_a_sudden_drop_is_named_with_its_axis_and_size() -> None:
@@ -38,9 +40,12 @@ def test_noise_a_small_change_and_too_few_cycles_are_not_damage() -> None:
     assert change((0.0041, 0.0001, 0.0), 10) is None  # within the spread
     assert change((0.0034, 0.0, 0.0), 200) is None  # -15 %: many sigmas, but small (wear)
     assert change((0.002, 0.0, 0.0), 3) is None  # fewer than RULE.cycles
-    assert sudden_change("forward", PATH, None, [((0.0, 0.0, 0.0), 10)], RULE, 0.15) is None
+    assert command_change("forward", PATH, None, [((0.0, 0.0, 0.0), 10)], RULE, 0.15) is None
     young = Estimate(BEFORE.mean, None, 1, 1.0)
-    assert sudden_change("forward", PATH, young, [((0.0, 0.0, 0.0), 10)], RULE, 0.15) is None
+    assert command_change("forward", PATH, young, [((0.0, 0.0, 0.0), 10)], RULE, 0.15) is None
+    calm = command_change("forward", PATH, BEFORE, [((0.0041, 0.0, 0.0), 10)], RULE, 0.15)
+    assert calm is not None and not calm.sudden and calm.now == pytest.approx((0.0041, 0, 0))
+    assert sudden_line([calm], PATH.parent) is None
 
 
 def test_a_sideways_or_turning_change_counts_on_the_gaits_own_scale() -> None:
@@ -65,3 +70,33 @@ def test_play_says_when_the_robot_changed_suddenly(
     assert damaged.exit_code == 0, damaged.output
     lines = [ln for ln in damaged.output.splitlines() if "changed suddenly" in ln]
     assert len(lines) == 1 and "forward x " in lines[0], damaged.output
+
+
+def test_the_fault_map_names_a_weak_leg_from_the_gaits_it_slowed(config: RobotConfig) -> None:
+    """hsagait/diagnose.py: the changes a leg at 30 % makes to the shipped forward and
+    turn-left gaits point to that leg (the map's legs are at 40 %: its severity is fitted);
+    no sudden change, no suspect."""
+    from hsagait.config import SimFault
+    from hsagait.damage import Change
+    from hsagait.diagnose import _velocity, suspect
+    from hsagait.gait import load_gait
+    from hsagait.library import shipped_folder
+
+    sim = config.with_sim(pose="truth", noise=0.0)
+    changes = []
+    for name in ("forward", "turn-left"):
+        path = shipped_folder() / f"{name}.yaml"
+        gait = load_gait(path, sim, online=False)
+        before = tuple(_velocity(sim, gait, ()))
+        now = tuple(_velocity(sim, gait, (SimFault(kind="weak", leg="C", strength=0.3),)))
+        spread = (0.0003, 0.0003, 0.003)
+        changes.append(Change(name, path, before, spread, now, 10, (9, 9, 9), (1, 1, 1), (0,)))  # type: ignore[arg-type]
+    found = suspect(config, changes, 0)
+    assert found is not None and found.clear, found
+    assert found.fault == SimFault(kind="weak", leg="C", strength=0.4)
+    assert found.text() == "leg C (weaker)"
+    calm = [
+        Change(c.name, c.path, c.before, c.spread, c.now, 10, (0, 0, 0), (0, 0, 0), ())
+        for c in changes
+    ]
+    assert suspect(config, calm, 0) is None

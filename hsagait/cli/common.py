@@ -18,6 +18,7 @@ from rich.console import Console
 from hsagait.adapt import Saved, drift_line, saved_line
 from hsagait.config import RobotConfig, find_user_config, load_config
 from hsagait.damage import sudden_line
+from hsagait.diagnose import suspect
 from hsagait.errors import HsagaitError, RigError
 from hsagait.factory import make_rig, rig_identity
 from hsagait.rig import Rig
@@ -289,10 +290,11 @@ def print_notes(lines: list[str]) -> None:
         err_console.print(line, markup=False, soft_wrap=True)
 
 
-def report_online(saved: Sequence[Saved]) -> int:
+def report_online(saved: Sequence[Saved], config: RobotConfig | None = None) -> int:
     """Say what a command added to the online estimates, the gaits that have drifted with it
-    (those that had before were named when it began) and the files that could not be
-    updated; return how many could not."""
+    (those that had before were named when it began), the gaits that changed suddenly (with
+    ``config``: where the simulator's fault map says the change points) and the files that
+    could not be updated; return how many could not."""
     line = saved_line(saved)
     if line is not None:
         err_console.print(line, markup=False, soft_wrap=True)
@@ -307,10 +309,24 @@ def report_online(saved: Sequence[Saved]) -> int:
             )
         elif s.newly_drifted and s.drift is not None:
             err_console.print(drift_line(s.name, s.path, s.drift), markup=False, soft_wrap=True)
-    hit = [s.sudden for s in saved if s.sudden is not None]
-    sudden = sudden_line(hit, hit[0].path.parent) if hit else None
-    if sudden is not None:
-        err_console.print(sudden, markup=False, soft_wrap=True)
+    changes = [s.change for s in saved if s.change is not None]
+    hit = [c for c in changes if c.sudden]
+    if hit:
+        where = None
+        if config is not None:
+            try:
+                found = suspect(config, changes, None)
+            except HsagaitError:
+                found = None  # a gait file gone meanwhile: say what is known
+            if found is not None:
+                where = (
+                    f"the data points to {found.text()}"
+                    if found.clear
+                    else "the data cannot tell which leg or servo (more gaits would narrow it)"
+                )
+        line = sudden_line(hit, hit[0].path.parent, where)
+        if line is not None:
+            err_console.print(line, markup=False, soft_wrap=True)
     return failed
 
 

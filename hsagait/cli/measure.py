@@ -151,7 +151,7 @@ def measure(
         )
         kept_plot = f" (previous kept as {backup})" if backup else ""
         common.console.print(f"plot: {plot}{kept_plot}", markup=False, soft_wrap=True)
-    online_failed = common.report_online([m.saved for m in results if m.saved is not None])
+    online_failed = common.report_online([m.saved for m in results if m.saved is not None], config)
     failed = 0
     for m in results:
         if m.problem is not None:

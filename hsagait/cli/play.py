@@ -101,7 +101,7 @@ def play(
     if not ignore_online:
         recorder = Recorder(config)
         recorder.add(gait_file, gait, m.per_cycle, cycles, fresh=True)
-        failed = common.report_online(recorder.save())
+        failed = common.report_online(recorder.save(), config)
     cycle_time = len(gait.steps) * delay
     common.console.print(
         velocity_table(

@@ -205,7 +205,7 @@ def _run(
                     on_row=on_row,
                 )  # fmt: skip
     _report(result, label, plot_path, config)
-    if common.report_online(result.online):
+    if common.report_online(result.online, config):
         raise typer.Exit(1)
 
 
@@ -283,7 +283,9 @@ def _report(result: TraceResult, label: str, plot_path: Path, config: RobotConfi
         common.console.print(line)
     _print_files(result, plot_path if result.log.rows else None, plot_backup)
     if result.summary.stopped:
-        common.report_online(result.online)  # the stop is the error; the estimates were kept
+        common.report_online(
+            result.online, config
+        )  # the stop is the error; the estimates were kept
 
 
 def _print_files(result: TraceResult, plot_path: Path | None, plot_backup: Path | None) -> None:
@@ -301,7 +303,7 @@ def _report_interrupt(
 ) -> None:
     if result.log_path is None:
         common.err_console.print("nothing logged yet; no files written", soft_wrap=True)
-        common.report_online(result.online)
+        common.report_online(result.online, config)
         return
     try:
         plot_backup = _plot(result, label, plot_path, config)
@@ -313,7 +315,7 @@ def _report_interrupt(
         markup=False,
         soft_wrap=True,
     )
-    common.report_online(result.online)
+    common.report_online(result.online, config)
 
 
 def _options(
@@ -476,7 +478,7 @@ def goto_cmd(
         f"{heading}, {arrival.duration:.1f} s"
     )
     _print_files(result, plot_path, plot_backup)
-    if common.report_online(result.online):
+    if common.report_online(result.online, config):
         raise typer.Exit(1)
 
 
