@@ -14,7 +14,7 @@ from typer.core import TyperGroup
 from typer.exceptions import Abort, TyperException
 
 from hsagait import __version__
-from hsagait.cli import common
+from hsagait.cli import common, parsing
 from hsagait.errors import HsagaitError
 
 
@@ -131,7 +131,7 @@ def hoist_global_options(argv: list[str]) -> list[str]:
     return before + hoisted + after
 
 
-app = typer.Typer(
+app = parsing.Typer(
     cls=_Group,
     name="hsagait",
     help="Teach a soft quadruped (the HSABot) to walk: gait search, tracking and tracing.",

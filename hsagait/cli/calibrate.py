@@ -11,14 +11,14 @@ from typing import Any
 import typer
 from rich.table import Table
 
-from hsagait.cli import common
+from hsagait.cli import common, parsing
 from hsagait.cli.track import SOURCE_HELP, open_source
 from hsagait.config import USER_CONFIG_NAME
 from hsagait.errors import TrackingError, check_whole
 from hsagait.factory import is_simulated_source
 from hsagait.fileio import atomic_write_bytes, check_output_path
 
-calibrate_app = typer.Typer(
+calibrate_app = parsing.Typer(
     help="Calibrate the camera from a ChArUco board, print a board, check the tags.",
     no_args_is_help=True,
 )

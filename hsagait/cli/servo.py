@@ -16,7 +16,7 @@ from typing import Any
 import typer
 from rich.table import Table
 
-from hsagait.cli import common
+from hsagait.cli import common, parsing
 from hsagait.config import (
     USER_CONFIG_NAME,
     RobotConfig,
@@ -29,7 +29,7 @@ from hsagait.errors import HardwareError
 from hsagait.fileio import check_output_path
 from hsagait.interfaces import NEUTRAL
 
-servo_app = typer.Typer(
+servo_app = parsing.Typer(
     help="Move, park, jog and inspect the servos (Teensy + PCA9685 over USB serial).",
     no_args_is_help=True,
 )

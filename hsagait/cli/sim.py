@@ -8,12 +8,12 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from hsagait.cli import common
+from hsagait.cli import common, parsing
 
 if TYPE_CHECKING:
     from hsagait.sim.legbench import BenchReport
 
-sim_app = typer.Typer(
+sim_app = parsing.Typer(
     help="The simulator's own tools: bench the simulated leg against a measured sweep table, "
     "fit it to one.",
     no_args_is_help=True,

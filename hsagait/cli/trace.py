@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
-from hsagait.cli import common
+from hsagait.cli import common, parsing
 from hsagait.config import RobotConfig
 from hsagait.errors import TraceError
 from hsagait.fileio import check_output_path
@@ -45,7 +45,7 @@ from hsagait.trace.shapes import shape as built_in_shape
 if TYPE_CHECKING:
     from hsagait.view import View
 
-trace_app = typer.Typer(
+trace_app = parsing.Typer(
     help="Trace a letter, a smooth shape or a polyline with the six-gait library (closed loop "
     "by default).",
     no_args_is_help=True,
@@ -443,7 +443,10 @@ def goto_cmd(
     view: str | None = common.VIEW_OPTION,
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
 ) -> None:
-    """Go to a pose on the table, closed loop; print the final error."""
+    """Go to a pose on the table, closed loop; print the final error.
+
+    Example: hsagait goto 0.45 -0.1 --theta -1.57 (negative numbers are values, not options)
+    """
     check_trace_settings(tolerance, None)
     if theta is not None and not math.isfinite(theta):
         raise TraceError(f"--theta: value {theta:g} must be a finite angle in radians")
