@@ -54,22 +54,66 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+# The numbers a person writes that YAML 1.1 (PyYAML) reads as text: YAML 1.2's floats (its core
+# schema: 1e-1, 1E3, +.5, -.5, 1.0e3). Read as floats by every YAML hsagait reads, and quoted
+# when a text that looks like one is written (dump_yaml), so that it reads back as text.
+_FLOAT_12 = re.compile(
+    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+)
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+0123456789."))
+
+
+class _Dumper(yaml.SafeDumper):
+    """The safe dumper, quoting a text :class:`_StrictLoader` would read as a number."""
+
+
+_Dumper.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+0123456789."))
+
+# The largest file hsagait reads as YAML (gaits, configs and paths are a few kB). PyYAML reads
+# some 100 kB a second and takes ~200 times the file's size in memory, so a bigger file (a
+# log or a data file given by mistake) is refused before it is read, not minutes later.
+MAX_YAML_BYTES = 200_000
+
+
 def load_yaml_text(text: str) -> Any:
-    """Parse YAML text safely, refusing duplicate keys (:class:`DuplicateKey`)."""
+    """Parse YAML text safely, refusing duplicate keys (:class:`DuplicateKey`); YAML 1.2's
+    floats are floats (``1e-1``, ``.5``, ``+.5``)."""
     return yaml.load(text, Loader=_StrictLoader)
 
 
-def read_yaml(path: Path, error: type[HsagaitError]) -> Any:
-    """Parse a YAML file; raise ``error`` with the file and line on any problem (a key given
-    twice included)."""
+def _size(n: int) -> str:
+    return f"{n / 1e6:.1f} MB" if n >= 1e6 else f"{n / 1e3:.0f} kB"
+
+
+def read_yaml_text(path: Path, error: type[HsagaitError], limit: int = MAX_YAML_BYTES) -> str:
+    """The text of a file to be read as YAML; ``error`` naming the file if it is missing, a
+    folder, unreadable, not UTF-8, or larger than ``limit`` bytes (checked before reading)."""
+    path, data = Path(path), b""
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        with path.open("rb") as handle:
+            size = os.fstat(handle.fileno()).st_size
+            if size <= limit:
+                data = handle.read(limit + 1)  # a device or a pipe has no size to stat
+        if size > limit or len(data) > limit:
+            shown = _size(size) if size > limit else f"more than {_size(limit)}"
+            raise error(
+                f"{path}: {shown}, larger than any file hsagait reads as YAML (limit "
+                f"{_size(limit)}); is it the right file?"
+            )
+        return data.decode("utf-8")
     except FileNotFoundError:
         raise error(f"{path}: file not found") from None
     except IsADirectoryError:
         raise error(f"{path}: is a folder, expected a YAML file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise error(f"{path}: cannot read ({exc.__class__.__name__}: {exc})") from None
+
+
+def read_yaml(path: Path, error: type[HsagaitError]) -> Any:
+    """Parse a YAML file; raise ``error`` with the file and line on any problem (a key given
+    twice included; a file larger than :data:`MAX_YAML_BYTES` refused unread)."""
+    text = read_yaml_text(path, error)
     try:
         return load_yaml_text(text)
     except yaml.YAMLError as exc:
@@ -531,4 +575,4 @@ def _fresh(value: Any) -> Any:
 
 def dump_yaml(data: Any) -> str:
     """Dump plain data as block-style YAML, keys in insertion order."""
-    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, default_flow_style=None, width=100)
