@@ -115,7 +115,7 @@ def test_refine_writes_rewards_per_round_and_keeps_the_old_file(work: Path, sear
     assert result.exit_code == 0, result.output
     assert "reward per round" in result.stdout
     for k in (1, 2):
-        row = rf"^\W*{k}\W+\d\.\d{{4}}\W+\d\.\d{{4}}\W*$"
+        row = rf"^\W*{k}\W+196\W+\d\.\d{{4}}\W+\d\.\d{{4}}\W*$"  # evaluations, before, after
         assert re.search(row, result.stdout, re.MULTILINE), result.stdout
     assert "previous version kept as" in result.stdout
     history = list((work / "gaits" / ".history").glob("turn-left.*.yaml"))

@@ -7,13 +7,16 @@ import dataclasses
 import json
 import re
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
+from rich.console import Console
 
 from hsagait.cli import common
+from hsagait.cli.search_view import summary
 from hsagait.errors import HsagaitError, SearchError
 from hsagait.factory import rig_identity
-from hsagait.gait import neutral_pairs
+from hsagait.gait import load_gait, neutral_pairs
 from hsagait.reward import preset
 from hsagait.search import SearchPlan, run_search
 from hsagait.search.hints import folder_hints
@@ -28,6 +31,7 @@ from hsagait.search.methods import (
     attempts,
     model_search,
     restarted_search,
+    smallest_budget,
 )
 from hsagait.search.plan import new_plans, resume_plan
 from hsagait.search.settings import RunSettings, SearchSettings, parse_budget
@@ -733,3 +737,87 @@ def test_a_restarted_search_interrupted_then_resumed_equals_uninterrupted(
     assert [[e[f] for f in fields] for e in evaluations(cut.log)] == [
         [e[f] for f in fields] for e in logged
     ]
+
+
+def _prefers_any_change(pairs):  # type: ignore[no-untyped-def]
+    """A reward that grows with every leg step moved off neutral (noiseless)."""
+    moved = sum(p != "neutral" for pair in pairs.values() for p in pair)
+    return SimpleNamespace(reward=float(moved))
+
+
+def test_below_the_smallest_budget_the_model_search_returns_its_start(config) -> None:  # type: ignore[no-untyped-def]
+    """Issue 33: `search --budget 1` wrote the neutral gait as if it were a result. Below
+    smallest_budget() the search cannot leave its start whatever it finds; at it, it can."""
+    least = smallest_budget()
+    start = neutral_pairs(config)
+    names = list(config.primitive_names)
+    for seed in range(5):
+        for budget in range(1, least):
+            found = model_search(
+                _prefers_any_change, names, start, config.legs, budget=budget, seed=seed
+            )
+            assert found.pairs == start
+    found = model_search(_prefers_any_change, names, start, config.legs, budget=least, seed=0)
+    assert found.pairs != start
+
+
+@pytest.mark.parametrize("budget", ["1", "2", "1s"])
+def test_a_budget_too_small_to_search_is_refused_naming_the_smallest(config, budget: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(HsagaitError) as info:
+        new_plans(config, reward="forward", coef=None, settings=RunSettings(budget=budget))
+    text = common.message(info.value)
+    assert re.search(r"^--budget .*needs at least 3\b", text), text
+    plan = new_plans(config, reward="forward", coef=None, settings=RunSettings(budget="3"))[0]
+    assert plan.total == 3
+
+
+def test_the_paper_method_refuses_a_budget_and_runs_whole_rounds(config) -> None:  # type: ignore[no-untyped-def]
+    """The paper's method: no budget (whole rounds of 196), and at least one round."""
+    for settings, pattern in (
+        (RunSettings(method="paper", budget="1"), r"^--budget: the paper's method .* --rounds"),
+        (RunSettings(method="paper", rounds=0), r"^--rounds: "),
+    ):
+        with pytest.raises(HsagaitError) as info:
+            new_plans(config, reward="forward", coef=None, settings=settings)
+        assert re.search(pattern, common.message(info.value)), common.message(info.value)
+    plan = new_plans(config, reward="forward", coef=None, settings=RunSettings(method="paper"))
+    assert plan[0].total == 196
+
+
+def test_search_budget_1_writes_nothing(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.chdir(tmp_path)
+    result = run("search", "-r", "forward", "--budget", "1", "--out", "g.yaml", "--log", "g.jsonl")
+    one_line_error(result, r"--budget 1: too few evaluations to search .* at least 3")
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("method", [MODEL, PAPER])
+def test_every_round_is_reported_logged_and_shown(
+    tmp_path: Path,
+    config,
+    method: str,
+    monkeypatch: pytest.MonkeyPatch,  # type: ignore[no-untyped-def]
+) -> None:
+    """Issue 33: `search --rounds 2` showed only the first round (the model's restarts were
+    one round). Each of the model's attempts and their race is a round of the result, heard
+    by on_round, logged, kept in the gait's provenance and shown in the summary; so are
+    Algorithm 1's rounds."""
+    plan = make_plan(tmp_path, config, method=method, method_seed=1, rounds=2)
+    outcome = run_search(transition_rig(), plan)
+    rounds = outcome.result.rounds
+    labels = ["attempt 1", "attempt 2", "race"] if method == MODEL else ["1", "2"]
+    assert len(rounds) == len(labels) == len(outcome.round_rewards)
+    assert sum(r.evaluations for r in rounds) == outcome.live_evaluations
+    logged = [r for r in map(json.loads, plan.log.read_text().splitlines()) if r["type"] == "round"]
+    assert [r["round"] for r in logged] == list(range(len(labels)))
+    if method == MODEL:
+        assert rounds[-1].start_reward is None and rounds[-1].evaluations > 0
+        assert all(r.start_reward is not None for r in rounds[:-1])
+    provenance = load_gait(plan.out, config).provenance["round_rewards"]
+    assert len(provenance) == len(labels)
+    shown = Console(record=True, width=100)
+    monkeypatch.setattr(common, "console", shown)
+    summary(outcome, config, plan)
+    text = shown.export_text()
+    for label, found in zip(labels, rounds, strict=True):
+        assert re.search(rf"^\W*{label}\W+{found.evaluations}\W", text, re.MULTILINE), text

@@ -209,6 +209,17 @@ class SearchProgress:
         self.progress.start()
 
 
+def round_labels(outcome: SearchOutcome, plan: SearchPlan) -> list[str]:
+    """What each round of the result is: Algorithm 1's rounds (or the model's one search)
+    "1", "2", ...; the model's restarts "attempt 1", ..., then "race" (or "result" when every
+    attempt found the same gait and there was no race)."""
+    rounds = outcome.result.rounds
+    if plan.method == PAPER or len(rounds) == 1:
+        return [str(k) for k in range(1, len(rounds) + 1)]
+    last = "race" if rounds[-1].evaluations else "result"
+    return [f"attempt {k}" for k in range(1, len(rounds))] + [last]
+
+
 def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> None:
     console = common.console
     console.print(f"[bold]{plan.reward.name}: chosen primitive pair per leg")
@@ -219,12 +230,21 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
     for leg, (a, b) in outcome.result.pairs.items():
         table.add_row(leg, a, b)
     console.print(table)
-    console.print("[bold]reward per round[/] (before = the start gait's own evaluation)")
+    labels = round_labels(outcome, plan)
+    if labels[0] == "1":
+        console.print("[bold]reward per round[/] (before = the start gait's own evaluation)")
+    else:
+        console.print(
+            "[bold]reward per attempt, then their race[/] (before = the start gait's own "
+            "evaluation)"
+        )
     rounds = Table()
-    for col in ("round", "before", "after"):
+    rounds.add_column("round")
+    for col in ("evaluations", "before", "after"):
         rounds.add_column(col, justify="right")
-    for k, (before, after) in enumerate(outcome.round_rewards, start=1):
-        rounds.add_row(str(k), "-" if before is None else f"{before:+.4f}", f"{after:+.4f}")
+    for label, found in zip(labels, outcome.result.rounds, strict=True):
+        before = "-" if found.start_reward is None else f"{found.start_reward:+.4f}"
+        rounds.add_row(label, str(found.evaluations), before, f"{found.reward:+.4f}")
     console.print(rounds)
     v = outcome.gait.velocity
     if v is not None:

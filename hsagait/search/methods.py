@@ -100,6 +100,22 @@ REFINE_ORDERS: tuple[Callable[[list[str]], list[str]], ...] = (  # each sweep's 
 )
 
 
+def explored(budget: int) -> int:
+    """The model search's exploration: the first evaluations of ``budget`` (at least one,
+    the start gait), EXPLORE_SHARE of it."""
+    return min(max(1, round(EXPLORE_SHARE * budget)), budget)
+
+
+def smallest_budget() -> int:
+    """The fewest evaluations in which the model search can end on another gait than its
+    start: the start gait and one gait more explored, that one measured again (a gait is
+    the result only once measured TWICE). Fewer would write the start gait back unsearched."""
+    budget = 1
+    while explored(budget) < 2 or budget - explored(budget) < TWICE - 1:
+        budget += 1
+    return budget
+
+
 def evaluations(settings: SearchSettings) -> int:
     """The search's evaluations: the budget, or ``rounds`` rounds of Algorithm 1."""
     if settings.budget is not None:
@@ -136,7 +152,8 @@ def run_method(
         seed=s.method_seed, observer=observer, hints=s.hints,
     )  # fmt: skip
     if on_round is not None:
-        on_round(RoundEvent(0, result.rounds[0]))
+        for k, found in enumerate(result.rounds):  # the attempts and their race, if restarted
+            on_round(RoundEvent(k, found))
     return result
 
 
@@ -334,7 +351,7 @@ class ModelSearch:
         """The model proposes each gait from every evaluation so far, for half the budget
         (the start gait and the hints first)."""
         m = self.measured
-        until = min(max(1, round(EXPLORE_SHARE * self.budget)), self.budget)
+        until = explored(self.budget)
         while m.count < until:
             trial, pairs = self.proposals.ask()
             reward = m.measure(pairs, EXPLORE)
@@ -525,23 +542,21 @@ class RestartedSearch:
         for k in range(self.attempts):
             self.attempt(k)
         distinct = list({_key(r.pairs): r.pairs for r in self.results}.values())  # attempt order
+        before = self.spent
         chosen, scored = self.race(distinct)
         first = self.results[0]
-        return SearchResult(
-            (
-                RoundResult(
-                    start=first.start,
-                    pairs=dict(chosen),
-                    # the race's scored mean when it raced (the measurements that chose it),
-                    # else the mean of all its measurements
-                    reward=statistics.fmean(
-                        scored or self.rewards.get(_key(chosen), [first.reward])
-                    ),
-                    start_reward=first.start_reward,
-                    evaluations=self.spent,
-                ),
-            )
+        # Each attempt a round, then the race (the result; round `attempts` of the events): it
+        # starts from the attempts' results, so it has no start gait's reward of its own.
+        race = RoundResult(
+            start=first.start,
+            pairs=dict(chosen),
+            # the race's scored mean when it raced (the measurements that chose it), else the
+            # mean of all its measurements
+            reward=statistics.fmean(scored or self.rewards.get(_key(chosen), [first.reward])),
+            start_reward=None,
+            evaluations=self.spent - before,
         )
+        return SearchResult((*self.results, race))
 
     def counted(self, pairs: Mapping[str, Pair]) -> Scored:
         result = self.evaluate(pairs)

@@ -116,6 +116,15 @@ class SearchSettings:
                     "evaluations each); give {rounds} instead, or {method} model",
                     fields=("budget", "rounds", "method"),
                 )
+            least = smallest_budget()
+            if self.budget < least:
+                raise SearchError(
+                    f"{{budget}} {self.budget}: too few evaluations to search (the result would "
+                    f"be the start gait); the model search needs at least {least}: the start "
+                    "gait, one gait more and that one measured again "
+                    f"({least * self.seconds_per_evaluation:g} s of motion at these settings)",
+                    fields=("budget",),
+                )
         if self.hints and self.method == PAPER:
             raise SearchError(
                 "{hint}: the paper's method (Algorithm 1) starts from its start gait only; "
@@ -205,6 +214,14 @@ CHECKS: dict[str, Callable[[object], None]] = {
 }
 
 
+def smallest_budget() -> int:
+    """The smallest budget the model search can search in (methods.smallest_budget; that
+    module reads these settings, so it is imported here when asked)."""
+    from hsagait.search.methods import smallest_budget as smallest
+
+    return smallest()
+
+
 def default_of(name: str) -> Any:
     """A setting's default (for help texts: each is written once, on its field)."""
     return {f.name: f.default for f in fields(SearchSettings)}[name]
@@ -232,7 +249,8 @@ def parse_budget(text: str, seconds_per_evaluation: float) -> int:
     if evaluations < 1:
         raise SearchError(
             f"{{budget}}: '{text}' is less than one evaluation ({seconds_per_evaluation:g} s "
-            "of motion each); give at least 1",
+            f"of motion each); a search needs at least {smallest_budget()} "
+            f"({smallest_budget() * seconds_per_evaluation:g} s)",
             fields=("budget",),
         )
     return evaluations
