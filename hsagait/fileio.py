@@ -516,6 +516,8 @@ def _splice(text: str, key: str, block: str, after: Sequence[str]) -> str | None
     for i, line in enumerate(lines):
         if not line.strip() or line.startswith(("#", " ", "\t")):
             continue
+        if starts and (line.startswith("- ") or line.rstrip() == "-"):
+            continue  # an item of the key's list written unindented (as PyYAML writes it)
         match = _TOP_KEY.match(line)
         if match is None:
             return None  # a flow mapping, a document marker, a list: not ours to splice

@@ -13,7 +13,8 @@ File format (YAML, ``format: 1``; see docs/file-formats.md)::
              interleaved: {...}, covers: {first: ..., last: ...}, updated: ...}
     provenance: {robot: sim, seed: 0, date: ..., evaluations: 196, rounds: 1, log: ...}
 
-Velocities are per gait cycle: metres (x, y, body frame) and radians (theta).
+Velocities are per gait cycle: metres (x, y, body frame) and radians (theta); a written file
+says so in a comment (:data:`VELOCITY_UNITS`).
 When both ``legs`` and ``steps`` are given they must agree.
 """
 
@@ -551,12 +552,31 @@ def gait_to_dict(gait: Gait) -> dict[str, Any]:
     return out
 
 
+# Written above a gait file's velocity (else its online section): the units of their numbers,
+# where a person reading the file looks (docs/file-formats.md).
+VELOCITY_UNITS = (
+    "# velocity (and the online estimates): per gait cycle, in the body frame at its start;\n"
+    "# mean and std are [x m (forward), y m (left), theta rad (counter-clockwise)]\n"
+)
+
+
+def gait_text(gait: Gait) -> str:
+    """A gait file's text: :func:`gait_to_dict` as YAML, with :data:`VELOCITY_UNITS` above
+    the velocity (or online) section when it has one."""
+    text = dump_yaml(gait_to_dict(gait))
+    for key in ("velocity", "online"):
+        at = text.find(f"\n{key}:")
+        if at >= 0:
+            return text[: at + 1] + VELOCITY_UNITS + text[at + 1 :]
+    return text
+
+
 def save_gait(gait: Gait, path: Path) -> None:
-    """Write a gait file atomically."""
+    """Write a gait file atomically (:func:`gait_text`)."""
     path = Path(path)
     check_folder(path, str(path), GaitError)
     try:
-        atomic_write_text(path, dump_yaml(gait_to_dict(gait)))
+        atomic_write_text(path, gait_text(gait))
     except OSError as exc:
         raise GaitError(f"{path}: cannot write ({exc.strerror or exc})") from None
 

@@ -6,7 +6,9 @@ import pytest
 import yaml
 
 from hsagait.errors import GaitError
+from hsagait.fileio import set_yaml_key
 from hsagait.gait import (
+    VELOCITY_UNITS,
     Gait,
     Velocity,
     gait_files,
@@ -192,3 +194,24 @@ def test_gait_files_lists_a_gait_before_its_variants(tmp_path: Path) -> None:
         "forward-robust.yaml",
         "forward-robust2.yaml",
     ]
+
+
+def test_a_written_gait_says_the_units_of_its_velocity(config, tmp_path):
+    """Issue 33: velocity.mean had no units anywhere a user looks. The comment sits right
+    above `velocity:`, survives the online section's update (which keeps every other line)
+    and changes nothing read back."""
+    velocity = Velocity(mean=(0.004, 0.0009, -0.0053), std=(1e-4, 2e-4, 1e-3), cycles=10)
+    gait = gait_from_pairs(config, PAIRS, name="forward", velocity=velocity)
+    path = tmp_path / "forward.yaml"
+    save_gait(gait, path)
+    text = path.read_text()
+    lines = text.splitlines()
+    at = lines.index("velocity:")
+    assert "\n".join(lines[at - 2 : at]) + "\n" == VELOCITY_UNITS
+    assert "[x m (forward), y m (left), theta rad (counter-clockwise)]" in VELOCITY_UNITS
+    assert load_gait(path, config) == gait
+    online = set_yaml_key(text, "online", {"updated": "2026-12-22T00:00:00+00:00"}, ("velocity",))
+    assert online.startswith(text)  # every line kept, the comment too (steps: an unindented list)
+    bare = gait_from_pairs(config, PAIRS, name="bare")
+    save_gait(bare, path)
+    assert "# " not in path.read_text()

@@ -12,7 +12,7 @@ import pytest
 
 from hsagait.config import load_config
 from hsagait.errors import ConfigError, GaitError, HsagaitError
-from hsagait.fileio import MAX_YAML_BYTES, dump_yaml, load_yaml_text, read_yaml
+from hsagait.fileio import MAX_YAML_BYTES, dump_yaml, load_yaml_text, read_yaml, set_yaml_key
 from hsagait.gait import load_gait
 from tests.cli import one_line_error, run
 from tests.conftest import SHIPPED
@@ -110,3 +110,17 @@ def test_a_file_at_the_limit_is_read(tmp_path: Path) -> None:
 def test_play_of_an_oversized_gait_is_one_line(tmp_path: Path) -> None:
     path = _oversized(tmp_path / "big.yaml", 1_000_000)
     one_line_error(run("play", str(path), "--cycles", "1"), r"big\.yaml: 1\.0 MB, larger than")
+
+
+def test_a_key_set_in_a_file_with_an_unindented_list_keeps_every_other_line() -> None:
+    """PyYAML writes a list under a key unindented (`steps:` then `- [...]` lines, as every
+    gait file hsagait writes): setting another key keeps every line, comments included,
+    instead of writing the document out anew."""
+    text = (
+        "format: 1\n# units\nsteps:\n- [1.0, 0.0]\n-\n  - 2.0\nvelocity: {mean: [1.0, 2.0]}\n"
+        "end: 1\n"
+    )
+    changed = set_yaml_key(text, "online", {"cycles": 3}, after=("velocity",))
+    assert changed == text.replace("end: 1\n", "online: {cycles: 3}\nend: 1\n")
+    with pytest.raises(ValueError, match="not a mapping"):
+        set_yaml_key("- 1\n- 2\n", "x", 1)
