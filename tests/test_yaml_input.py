@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from hsagait.config import load_config
+from hsagait.config.loading import write_config_file
 from hsagait.errors import ConfigError, GaitError, HsagaitError
 from hsagait.fileio import MAX_YAML_BYTES, dump_yaml, load_yaml_text, read_yaml, set_yaml_key
 from hsagait.gait import load_gait
@@ -124,3 +125,13 @@ def test_a_key_set_in_a_file_with_an_unindented_list_keeps_every_other_line() ->
     assert changed == text.replace("end: 1\n", "online: {cycles: 3}\nend: 1\n")
     with pytest.raises(ValueError, match="not a mapping"):
         set_yaml_key("- 1\n- 2\n", "x", 1)
+
+
+def test_a_config_update_refuses_an_oversized_file_it_would_rewrite(tmp_path: Path) -> None:
+    """write_config_file reads the existing file to keep its comments: through the limit too."""
+    path = tmp_path / "hsagait.yaml"
+    path.write_text("robot: sim\n" + "# a comment\n" * (MAX_YAML_BYTES // 12 + 1))
+    before = path.read_bytes()
+    with pytest.raises(ConfigError, match=r"hsagait\.yaml: 200 kB, larger than any file"):
+        write_config_file(path, {"robot": "sim", "step_delay": 0.2})
+    assert path.read_bytes() == before

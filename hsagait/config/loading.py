@@ -11,7 +11,13 @@ from typing import Any
 from hsagait.config.robot import RobotConfig, parse_config
 from hsagait.config.validation import show
 from hsagait.errors import ConfigError
-from hsagait.fileio import atomic_write_text, keep_previous, read_yaml, update_yaml_document
+from hsagait.fileio import (
+    atomic_write_text,
+    keep_previous,
+    read_yaml,
+    read_yaml_text,
+    update_yaml_document,
+)
 
 USER_CONFIG_NAME = "hsagait.yaml"
 
@@ -113,10 +119,7 @@ def write_config_file(path: Path, data: dict[str, Any]) -> Path | None:
     parsed = parse_config(merge(read_yaml(default_config_path(), ConfigError), data), str(path))
     path = Path(path)
     exists = path.is_file()
-    try:
-        text = path.read_text(encoding="utf-8") if exists else ""
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read ({exc.__class__.__name__}: {exc})") from None
+    text = read_yaml_text(path, ConfigError) if exists else ""
     updated = update_yaml_document(text, data)
     if exists and updated == text:
         return None
