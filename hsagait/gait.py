@@ -556,7 +556,7 @@ def gait_to_dict(gait: Gait) -> dict[str, Any]:
 # where a person reading the file looks (docs/file-formats.md).
 VELOCITY_UNITS = (
     "# velocity (and the online estimates): per gait cycle, in the body frame at its start;\n"
-    "# mean and std are [x m (forward), y m (left), theta rad (counter-clockwise)]\n"
+    "# each triple (mean, spread) is [x m (forward), y m (left), theta rad (counter-clockwise)]\n"
 )
 
 
