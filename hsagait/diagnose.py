@@ -23,9 +23,16 @@ import numpy as np
 from hsagait.config import RobotConfig, SimFault
 from hsagait.config.sim import LegName
 from hsagait.damage import Change, motion_scale
+from hsagait.errors import GaitError
 from hsagait.evaluate import evaluate
 from hsagait.factory import make_sim_rig
-from hsagait.gait import Gait, load_gait
+from hsagait.gait import Gait, Pair, load_gait
+from hsagait.reward import reward_from_dict
+from hsagait.search.evaluator import RigEvaluator
+from hsagait.search.methods import MODEL, run_method
+from hsagait.search.settings import SearchSettings
+
+Pairs = dict[str, Pair]
 
 WEAK = 0.4  # the strength of a weakened leg in the map
 MAP_CYCLES = 6  # cycles each gait plays per fault (after one warm-up cycle)
@@ -109,3 +116,27 @@ def suspect(config: RobotConfig, changes: Sequence[Change], seed: int | None) ->
     scored.sort(key=lambda s: s[0])
     (best, fault), (second, _) = scored[0], scored[1]
     return Suspect(fault, best, misfit(np.zeros_like(measured)), second)
+
+
+def map_gait(config: RobotConfig, gait: Gait, fault: SimFault) -> Pairs:
+    """What the simulator says a damaged robot should walk: the default search (one round,
+    the paper's robot time, from ``gait``) on the simulator's nominal robot (no robot-to-robot
+    variation: not the lab's robot, the model's) with ``fault``. The recovery's first hint
+    (``hsagait maintain --damage``), as Intelligent Trial and Error's map of gaits is."""
+    if gait.legs is None or gait.reward is None:
+        raise GaitError(f"{gait.name}: not a searched gait; the map searches from one")
+    reward = reward_from_dict(gait.reward, gait.name)
+    sim = config.with_robot("sim").with_sim(pose="truth", variation=0.0, faults=(fault,))
+    settings = SearchSettings.defaults(
+        sim, reward, start=dict(gait.legs), step_delay=gait.step_delay, method=MODEL
+    )
+    rig = make_sim_rig(sim)
+    cycles = sim.search.cycles_rotation if reward.rotation else sim.search.cycles_translation
+    evaluator = RigEvaluator(
+        rig,
+        reward,
+        cycles=cycles,
+        step_delay=gait.step_delay or sim.step_delay,
+        settle_time=sim.search.settle_time,
+    )
+    return dict(run_method(settings, evaluator).pairs)

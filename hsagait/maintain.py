@@ -18,7 +18,7 @@ Nothing here prints or prompts: the CLI passes the workspace ``prompt`` and obse
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -26,28 +26,46 @@ from hsagait.adapt import Drift, compare, drift_of, estimate_from, primary_axis
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError
 from hsagait.evaluate import Measurement
-from hsagait.gait import Gait, Velocity, gait_files, load_gait
+from hsagait.gait import Gait, Pair, Velocity, gait_files, load_gait
 from hsagait.measure import measure_gait, store_velocity
 from hsagait.rig import Rig
 from hsagait.search import RunSettings, SearchOutcome, SearchPlan, refine_plan, run_search
 from hsagait.search.run import SearchObserver
 from hsagait.workspace import Prompt
 
+# Re-learning a damaged robot's gait: about a minute of robot time at 0.1 s steps (issue 32).
+RECOVERY_BUDGET = 64
+
+
+@dataclass(frozen=True)
+class Damage:
+    """What ``maintain --damage`` knows of the damage: the fault (as the user wrote it), and
+    per gait file the hints to try first (the simulator's map of the damaged robot) and where
+    they came from."""
+
+    fault: str
+    hints: Mapping[Path, tuple[Pairs, ...]]
+    source: str
+
+
 # The re-measurement after a refinement: as `hsagait measure` measures (10 cycles x 5 runs),
 # so that the new measured band is as tight as the one the gait drifted from.
+Pairs = dict[str, Pair]
 MEASURE_CYCLES = 10
 MEASURE_REPEATS = 5
 
 
 @dataclass(frozen=True)
 class Job:
-    """One drifted gait and what maintenance does with it: ``plan`` refines it (a searched
-    gait); without one (raw steps) it is re-measured only."""
+    """One drifted (or, recovering from damage, any searched) gait and what maintenance does
+    with it: ``plan`` refines it (a searched gait); without one (raw steps) it is re-measured
+    only. ``drift`` is None for a gait re-learned because of ``damage``."""
 
     path: Path
     gait: Gait
-    drift: Drift
+    drift: Drift | None
     plan: SearchPlan | None
+    damage: str | None = None
 
     @property
     def name(self) -> str:
@@ -95,11 +113,19 @@ def plan_maintenance(
     settings: RunSettings,
     *,
     logs_dir: Path | None = None,
+    damage: Damage | None = None,
 ) -> Maintenance:
     """The jobs for the drifted gaits of ``folder``, each refinement planned (and checked)
     as `hsagait refine` plans one, in place, with the gait's own reward; ``settings`` as
     refine's (one round unless given; the re-measurement ``MEASURE_CYCLES`` x
-    ``MEASURE_REPEATS`` unless given)."""
+    ``MEASURE_REPEATS`` unless given).
+
+    With ``damage`` (recovering a damaged robot): every searched gait of the folder, drifted
+    or not, is re-learned in ``RECOVERY_BUDGET`` evaluations unless a budget is given, each
+    with ``damage.hints`` for it measured right after it (the simulator's map of the damaged
+    robot, hsagait/diagnose.py)."""
+    if damage is not None and settings.budget is None and settings.rounds is None:
+        settings = replace(settings, budget=str(RECOVERY_BUDGET))
     settings = replace(
         settings,
         rounds=settings.rounds if settings.rounds is not None else 1,
@@ -118,12 +144,14 @@ def plan_maintenance(
             problems.append(exc)
             continue
         drift = drift_of(gait, config)
-        if drift is None:
-            unjudged.append(path.stem)
-            continue
-        if not drift.flagged:
-            steady.append(path.stem)
-            continue
+        recovering = damage is not None and gait.searched and path in damage.hints
+        if not recovering:
+            if drift is None:
+                unjudged.append(path.stem)
+                continue
+            if not drift.flagged:
+                steady.append(path.stem)
+                continue
         plan = None
         if gait.searched:
             plan = refine_plan(
@@ -138,7 +166,13 @@ def plan_maintenance(
                 # online estimate), scores better: then it stays and is re-measured.
                 replace=False,
             )
-        jobs.append(Job(path, gait, drift, plan))
+            if recovering and damage is not None:
+                plan = replace(
+                    plan,
+                    hints=damage.hints[path],
+                    hint_sources=tuple(damage.source for _ in damage.hints[path]),
+                )
+        jobs.append(Job(path, gait, drift, plan, damage.fault if recovering and damage else None))
     return Maintenance(Path(folder), jobs, steady, unjudged, problems)
 
 
@@ -237,7 +271,12 @@ def describe_jobs(jobs: Sequence[Job]) -> list[str]:
             if job.plan is not None
             else "re-measure (raw steps: nothing to refine)"
         )
-        out.append(f"{job.name}: {what}; drifted: {job.drift.summary()}")
+        why = (
+            f"drifted: {job.drift.summary()}"
+            if job.drift is not None and job.drift.flagged
+            else f"damaged ({job.damage})"
+        )
+        out.append(f"{job.name}: {what}; {why}")
     return out
 
 

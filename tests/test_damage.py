@@ -10,7 +10,7 @@ import pytest
 from hsagait.config import DamageConfig, RobotConfig
 from hsagait.damage import command_change, motion_scale, sudden_line
 from hsagait.gait import Estimate
-from tests.cli import run
+from tests.cli import one_line_error, run
 
 RULE = DamageConfig(sigmas=4.0, relative=0.25, cycles=4)
 # A forward gait: 4 mm a cycle, per-cycle spread 0.5 mm, 200 cycles behind the estimate.
@@ -100,3 +100,31 @@ def test_the_fault_map_names_a_weak_leg_from_the_gaits_it_slowed(config: RobotCo
         for c in changes
     ]
     assert suspect(config, calm, 0) is None
+
+
+def test_maintain_damage_relearns_every_searched_gait_with_the_map_as_its_hint(
+    tmp_path: Path, monkeypatch
+) -> None:
+    """`maintain --damage 'weak C 0.4'` on the simulator with that fault: the searched gait
+    (not drifted: no online data) is re-learned in 64 evaluations, the simulator map's gait
+    its hint (the search log says so); a bad spec is one line."""
+    import json
+    import shutil
+
+    from hsagait.library import shipped_folder
+
+    monkeypatch.chdir(tmp_path)
+    Path("gaits").mkdir()
+    shutil.copy(shipped_folder() / "forward.yaml", "gaits/forward.yaml")
+    Path("weak.yaml").write_text("sim:\n  faults: [{kind: weak, leg: C, strength: 0.4}]\n")
+    result = run("--config", "weak.yaml", "maintain", "--damage", "weak C 0.4")
+    assert result.exit_code == 0, result.output
+    assert "forward: refine (64 evaluations" in result.output
+    assert "damaged (weak C 0.4)" in result.output
+    (log,) = Path("logs").glob("refine-forward-*.jsonl")
+    header = json.loads(log.read_text().splitlines()[0])
+    assert header["hint_sources"] == ["simulator map (weak C 0.4)"]
+    assert header["budget"] == 64
+    one_line_error(
+        run("maintain", "--damage", "weak E 0.4"), r"fault 'weak E 0.4': leg: Input should be"
+    )

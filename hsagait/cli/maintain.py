@@ -20,9 +20,15 @@ from hsagait.cli.search_options import (
     SETTLE_OPTION,
 )
 from hsagait.cli.search_view import SearchProgress, progress_parts
+from hsagait.config import RobotConfig, SimFault
+from hsagait.config.sim import parse_fault
+from hsagait.diagnose import map_gait
+from hsagait.errors import HsagaitError
+from hsagait.gait import Pair, gait_files, load_gait
 from hsagait.maintain import (
     MEASURE_CYCLES,
     MEASURE_REPEATS,
+    Damage,
     Job,
     Maintained,
     Maintenance,
@@ -77,13 +83,22 @@ def maintain_cmd(
     age: float | None = typer.Option(
         None, "--age", help="Simulator only: wear the robot by this many hours of walking first."
     ),
+    damage: str | None = typer.Option(
+        None,
+        "--damage",
+        help="Recover from damage, e.g. 'weak C 0.4' or 'dead A1' (as a sudden-change warning "
+        "names it): re-learn every searched gait in 64 evaluations (unless --budget), trying "
+        "first what the simulator walks with that fault.",
+    ),
     robot: str | None = common.ROBOT_OPTION,
     seed: int | None = common.SEED_OPTION,
     realtime: bool | None = common.REALTIME_OPTION,
 ) -> None:
     """Re-learn the gaits that drifted from their measured velocity: refine each (one round
-    by default) and re-measure it; the previous versions go to .history/."""
+    by default) and re-measure it; the previous versions go to .history/. With --damage,
+    re-learn every searched gait of a damaged robot quickly."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
+    fault = None if damage is None else parse_fault(damage)
     settings = RunSettings(
         cycles=cycles,
         settle_time=settle,
@@ -95,7 +110,8 @@ def maintain_cmd(
         budget=budget,
     )
     folder = config.files.gaits_dir if folder is None else folder
-    maintenance = plan_maintenance(folder, config, settings, logs_dir=logs_dir)
+    known = None if fault is None or check else _map(folder, config, fault)
+    maintenance = plan_maintenance(folder, config, settings, logs_dir=logs_dir, damage=known)
     _print_plan(maintenance, folder, config.adapt.min_cycles)
     if maintenance.jobs and not check:
         started = time.monotonic()
@@ -112,6 +128,25 @@ def maintain_cmd(
         common.console.print(f"total time {time.monotonic() - started:.1f} s")
     if maintenance.problems:
         raise typer.Exit(1)
+
+
+def _map(folder: Path, config: RobotConfig, fault: SimFault) -> Damage:
+    """The simulator's map of the damaged robot: per searched gait of ``folder``, what the
+    simulator walks with ``fault`` (hsagait/diagnose.py), to try first."""
+    hints: dict[Path, tuple[dict[str, Pair], ...]] = {}
+    common.err_console.print(
+        f"mapping the damage ({fault.describe()}) in the simulator: a search per gait",
+        markup=False,
+        soft_wrap=True,
+    )
+    for path in gait_files(Path(folder)):
+        try:
+            gait = load_gait(path, config)
+        except HsagaitError:
+            continue  # plan_maintenance names it
+        if gait.searched and gait.reward is not None:
+            hints[path] = (map_gait(config, gait, fault),)
+    return Damage(fault.spec(), hints, f"simulator map ({fault.spec()})")
 
 
 def _print_plan(maintenance: Maintenance, folder: Path, min_cycles: int) -> None:
@@ -188,7 +223,7 @@ def _summary(done: Sequence[Maintained], folder: Path) -> Table:
         v = d.after.velocity
         table.add_row(
             d.job.name,
-            d.job.drift.short(),
+            f"damaged: {d.job.damage}" if d.job.drift is None else d.job.drift.short(),
             _change(d) + ("" if v is None else f" ({v.repeats} x {v.cycles} cycles)"),
             "re-measured (refined kept out)"
             if d.kept

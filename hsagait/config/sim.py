@@ -9,11 +9,12 @@ from __future__ import annotations
 import typing
 from typing import Annotated, Literal
 
-from pydantic import Field, Strict, model_validator
+from pydantic import Field, Strict, ValidationError, model_validator
 from pydantic.dataclasses import dataclass
 
 from hsagait.config.tracking import Distortion, Tilt
 from hsagait.config.validation import SECTION, Flag, Number, Positive, Unit, Whole, invalid
+from hsagait.errors import ConfigError
 
 MAX_SEED = 1_000_000
 ServoModel = Literal["datasheet", "lag"]
@@ -143,6 +144,14 @@ class SimFault:
                 raise invalid(f"a {self.kind} fault {verb} {name} ({kinds})", name)
         return self
 
+    def spec(self) -> str:
+        """The fault as :func:`parse_fault` reads it: ``dead A1``, ``weak B 0.4``."""
+        if self.kind == "weak":
+            return f"weak {self.leg} {self.strength:g}"
+        if self.kind == "stuck":
+            return f"stuck {self.servo} {self.state:g}"
+        return f"{self.kind} {self.servo}"
+
     def describe(self) -> str:
         """``dead A1``, ``stuck C2 at 0.8``, ``weak B at 40 %``: for messages."""
         if self.kind == "weak":
@@ -150,6 +159,37 @@ class SimFault:
         if self.kind == "stuck":
             return f"stuck {self.servo} at {self.state:g}"
         return f"{self.kind} {self.servo}"
+
+
+def parse_fault(text: str) -> SimFault:
+    """A fault written as on the command line: ``dead A1``, ``limp A1``, ``torn C2``,
+    ``stuck A1 0.8`` or ``weak B 0.4`` (a :class:`ConfigError`-style one line otherwise)."""
+    words = text.replace(":", " ").split()
+    usage = (
+        f"fault {text!r}: expected KIND SERVO (dead, limp, torn: e.g. 'dead A1'), "
+        "'stuck SERVO STATE' or 'weak LEG STRENGTH' (e.g. 'weak B 0.4')"
+    )
+    if not words or words[0] not in FAULT_KINDS:
+        raise ConfigError(usage)
+    kind = words[0]
+    needs = FAULT_FIELDS[kind]
+    if len(words) != 1 + len(needs):
+        raise ConfigError(usage)
+    values: dict[str, object] = {"kind": kind}
+    for name, word in zip(needs, words[1:], strict=True):
+        if name in ("state", "strength"):
+            try:
+                values[name] = float(word)
+            except ValueError:
+                raise ConfigError(f"fault {text!r}: {name} {word!r} is not a number") from None
+        else:
+            values[name] = word.upper()
+    try:
+        return SimFault(**values)  # type: ignore[arg-type]
+    except ValidationError as exc:
+        detail = exc.errors()[0]
+        where = ".".join(str(p) for p in detail["loc"]) or kind
+        raise ConfigError(f"fault {text!r}: {where}: {detail['msg']}") from None
 
 
 def describe_fault_fields() -> str:
