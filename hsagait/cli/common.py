@@ -312,7 +312,7 @@ def report_online(saved: Sequence[Saved], config: RobotConfig | None = None) -> 
     changes = [s.change for s in saved if s.change is not None]
     hit = [c for c in changes if c.sudden]
     if hit:
-        where = None
+        where = fault = None
         if config is not None:
             try:
                 found = suspect(config, changes, None)
@@ -324,7 +324,8 @@ def report_online(saved: Sequence[Saved], config: RobotConfig | None = None) -> 
                     if found.clear
                     else "the data cannot tell which leg or servo (more gaits would narrow it)"
                 )
-        line = sudden_line(hit, hit[0].path.parent, where)
+                fault = found.fault.spec() if found.clear else None
+        line = sudden_line(hit, hit[0].path.parent, where, fault)
         if line is not None:
             err_console.print(line, markup=False, soft_wrap=True)
     return failed
