@@ -81,6 +81,32 @@ def read_yaml(path: Path, error: type[HsagaitError]) -> Any:
         raise error(f"{path}:{where}: YAML syntax error: {problem}") from None
 
 
+_WHERE_PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
+
+
+def yaml_line(path: Path, where: str) -> int | None:
+    """The line (1-based) of the YAML node a message names as ``field 'where'`` (dotted keys
+    and ``[n]`` items: ``velocity.mean``, ``steps[2]``) in the file at ``path``; None if the
+    file cannot be read or has no such node."""
+    try:
+        node = yaml.compose(Path(path).read_text(encoding="utf-8"), Loader=yaml.SafeLoader)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None
+    line: int | None = None
+    for key, index in _WHERE_PART.findall(where):
+        if isinstance(node, yaml.MappingNode) and key:
+            found = next(((k, v) for k, v in node.value if k.value == key), None)
+            if found is None:
+                return None
+            line, node = found[0].start_mark.line + 1, found[1]  # the key's line
+        elif isinstance(node, yaml.SequenceNode) and index and int(index) < len(node.value):
+            node = node.value[int(index)]
+            line = node.start_mark.line + 1
+        else:
+            return None
+    return line
+
+
 def check_folder(
     path: Path, label: str, error: type[HsagaitError], *, fields: tuple[str, ...] = ()
 ) -> None:

@@ -18,6 +18,7 @@ Nothing here prints or prompts: the CLI passes the workspace ``prompt`` and obse
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -26,6 +27,7 @@ from hsagait.adapt import Drift, compare, drift_of, estimate_from, primary_axis
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError
 from hsagait.evaluate import Measurement
+from hsagait.fileio import yaml_line
 from hsagait.gait import Gait, Velocity, gait_files, load_gait
 from hsagait.measure import measure_gait, store_velocity
 from hsagait.rig import Rig
@@ -57,7 +59,9 @@ class Job:
 @dataclass(frozen=True)
 class Maintenance:
     """What :func:`plan_maintenance` found in a folder: the jobs, the gaits that have not
-    drifted (or have too few online cycles to say) and the files that could not be read."""
+    drifted (or have too few online cycles to say) and the files that could not be read as
+    gaits (``problems``: skipped, each one line naming the file and line; the rest is
+    maintained all the same)."""
 
     folder: Path
     jobs: list[Job]
@@ -114,8 +118,8 @@ def plan_maintenance(
     for path in gait_files(Path(folder)):
         try:
             gait = load_gait(path, config)
-        except GaitError as exc:
-            problems.append(exc)
+        except GaitError as exc:  # a notes file, a broken gait: skipped, the rest maintained
+            problems.append(_with_line(exc, path))
             continue
         drift = drift_of(gait, config)
         if drift is None:
@@ -140,6 +144,20 @@ def plan_maintenance(
             )
         jobs.append(Job(path, gait, drift, plan))
     return Maintenance(Path(folder), jobs, steady, unjudged, problems)
+
+
+_FIELD = re.compile(r": field '([^']+)'")
+
+
+def _with_line(exc: GaitError, path: Path) -> GaitError:
+    """``exc`` naming the line of the field it is about (a YAML syntax error names its own)."""
+    text = str(exc)
+    prefix = f"{path}: "
+    field = _FIELD.search(text)
+    line = None if field is None else yaml_line(path, field.group(1))
+    if line is None or not text.startswith(prefix):
+        return exc
+    return GaitError(f"{path}: line {line}: {text[len(prefix) :]}")
 
 
 def run_maintenance(

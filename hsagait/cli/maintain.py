@@ -110,15 +110,17 @@ def maintain_cmd(
             )  # fmt: skip
         common.console.print(_summary(done, folder))
         common.console.print(f"total time {time.monotonic() - started:.1f} s")
-    if maintenance.problems:
-        raise typer.Exit(1)
 
 
 def _print_plan(maintenance: Maintenance, folder: Path, min_cycles: int) -> None:
     """The files that could not be read, the drifted gaits and what will be done with each,
     and the gaits left as they are."""
-    for problem in maintenance.problems:
-        common.err_console.print(f"error: {common.message(problem)}", markup=False, soft_wrap=True)
+    for problem in maintenance.problems:  # skipped: the rest of the folder is maintained
+        common.err_console.print(
+            f"warning: skipped, not a gait file maintain can read: {common.message(problem)}",
+            markup=False,
+            soft_wrap=True,
+        )
     others = describe_left(maintenance, min_cycles)
     if not maintenance.jobs:
         rest = f" ({'; '.join(others)})" if others else ""
