@@ -51,7 +51,13 @@ from typing import Protocol
 
 from hsagait.config import AdaptConfig, RobotConfig
 from hsagait.errors import GaitError, HsagaitError
-from hsagait.fileio import OutputLock, atomic_write_text, load_yaml_text, set_yaml_key
+from hsagait.fileio import (
+    WRITE_WAIT,
+    OutputLock,
+    atomic_write_text,
+    load_yaml_text,
+    set_yaml_key,
+)
 from hsagait.gait import Estimate, Gait, OnlineVelocity, Velocity, parse_gait
 from hsagait.library import is_shipped, locate, user_copy
 
@@ -400,11 +406,13 @@ def update_online(
     """Fold ``samples`` of ``gait`` into the online section of the gait file at ``path``.
 
     A read-modify-write of that one section, atomically, under the file's output lock (taken
-    here unless ``lock`` is False: the caller holds it, as a search holds its output's): the
-    file is read again (another command may have updated the estimate meanwhile: its estimate
-    is the one continued), and nothing is written if the file no longer holds ``gait``'s
-    steps (it was re-learned meanwhile) or cannot be read. Never raises for the file: the
-    problem is returned, the run's samples are not worth losing the run for.
+    here unless ``lock`` is False: the caller holds it, as a search holds its output's; held
+    by another command, it is waited for up to ``WRITE_WAIT`` s): the file is read again
+    (another command may have updated the estimate meanwhile: its estimate is the one
+    continued, so two runs ending at once are both kept), and nothing is written if the
+    file no longer holds ``gait``'s steps (it was re-learned meanwhile) or cannot be read.
+    Never raises for the file: the problem is returned, the run's samples are not worth
+    losing the run for.
 
     A shipped gait (:mod:`hsagait.library`) is never written: its samples go to its copy in
     the user's gaits folder, made first if missing (``copied_from`` says so)."""
@@ -427,7 +435,11 @@ def update_online(
                 return failed(exc)
             copied = found.path
     try:
-        held = OutputLock.acquire(path, f"{path}", GaitError) if lock else contextlib.nullcontext()
+        held = (
+            OutputLock.acquire(path, f"{path}", GaitError, wait=WRITE_WAIT)
+            if lock
+            else contextlib.nullcontext()
+        )
         with held:
             try:
                 text = path.read_text(encoding="utf-8")

@@ -14,6 +14,7 @@ import re
 import shutil
 import stat
 import tempfile
+import time
 from collections.abc import Iterator, Mapping, Sequence
 from datetime import datetime
 from pathlib import Path
@@ -320,6 +321,12 @@ def write_markdown_section(path: Path, heading: str, body: str, title: str) -> N
     atomic_write_text(path, text)
 
 
+LOCK_POLL = 0.02  # s between attempts while an output lock is held by another run
+# s a short read-modify-write of a file (a gait's online estimate, say) waits for another
+# command's: two plays ending at once are merged in turn, neither dropped.
+WRITE_WAIT = 10.0
+
+
 class OutputLock:
     """An exclusive claim on an output file for one run: ``<file>.lock`` next to it, locked
     with ``flock`` (released by the kernel if the process dies, so a stale lock file from a
@@ -331,11 +338,16 @@ class OutputLock:
         self.lock = lock
 
     @classmethod
-    def acquire(cls, path: Path, label: str, error: type[HsagaitError]) -> OutputLock:
-        """Claim ``path``; ``error`` (naming the pid holding it) if another run has it."""
+    def acquire(
+        cls, path: Path, label: str, error: type[HsagaitError], *, wait: float = 0.0
+    ) -> OutputLock:
+        """Claim ``path``; ``error`` (naming the pid holding it) if another run has it still
+        after ``wait`` seconds (0: at once; a short read-modify-write waits its turn)."""
         path = Path(path)
         lock = path.with_name(path.name + ".lock")
-        for _ in range(10):
+        deadline = time.monotonic() + wait
+        changed = 0
+        while True:
             try:
                 fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
             except OSError as exc:
@@ -347,10 +359,14 @@ class OutputLock:
                 os.close(fd)
                 if exc.errno not in (errno.EAGAIN, errno.EACCES):
                     raise error(f"{label}: cannot lock {lock} ({exc.strerror or exc})") from None
+                if time.monotonic() < deadline:
+                    time.sleep(LOCK_POLL)
+                    continue
                 who = f"process {owner}" if owner else "another process"
+                waited = f" (waited {wait:g} s)" if wait > 0 else ""
                 raise error(
-                    f"{label}: {path} is being written by {who} (lock {lock}); wait for it to "
-                    "finish or choose another output file"
+                    f"{label}: {path} is being written by {who} (lock {lock}){waited}; wait "
+                    "for it to finish or choose another output file"
                 ) from None
             # The holder before us may have removed the file after we opened it: only a lock
             # on the file still at that name counts.
@@ -363,7 +379,9 @@ class OutputLock:
                 os.write(fd, f"{os.getpid()}\n".encode())
                 return cls(path, fd, lock)
             os.close(fd)
-        raise error(f"{label}: cannot lock {lock}: it keeps changing")
+            changed += 1
+            if changed >= 10 and time.monotonic() >= deadline:
+                raise error(f"{label}: cannot lock {lock}: it keeps changing")
 
     def release(self) -> None:
         if self._fd < 0:

@@ -13,14 +13,14 @@ user's is read as it is.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError
-from hsagait.fileio import OutputLock, atomic_write_bytes, check_output_path
-from hsagait.gait import gait_files
+from hsagait.fileio import WRITE_WAIT, OutputLock, atomic_write_bytes, check_output_path
+from hsagait.gait import gait_files, load_gait
 
 
 def shipped_folder() -> Path:
@@ -56,6 +56,8 @@ class Located:
 
     path: Path
     user: Path
+    # The shipped gait because the user's file was missing (not part of what is named).
+    fallback: bool = field(default=False, compare=False)
 
     @property
     def shipped(self) -> bool:
@@ -87,7 +89,7 @@ def locate(path: Path, config: RobotConfig) -> Located:
     shipped = shipped_folder() / named.name
     if named.is_file() or not shipped.is_file():
         return Located(named, named)
-    return Located(shipped, named)
+    return Located(shipped, named, fallback=True)
 
 
 def user_copy(found: Located, config: RobotConfig) -> tuple[Path, str | None]:
@@ -103,17 +105,35 @@ def user_copy(found: Located, config: RobotConfig) -> tuple[Path, str | None]:
         "already: name that one (or move it away to start again from the shipped gait)"
     )
     if target.exists():
-        raise taken
+        return _made_meanwhile(found, config, taken)
     made = check_output_path(target, label, GaitError, history=False)
-    with OutputLock.acquire(target, label, GaitError):
+    with OutputLock.acquire(target, label, GaitError, wait=WRITE_WAIT):
         if target.exists():  # made meanwhile by another command
-            raise taken
+            return _made_meanwhile(found, config, taken)
         try:
             atomic_write_bytes(target, found.path.read_bytes())
         except OSError as exc:
             raise GaitError(f"{label}: cannot write ({exc.strerror or exc})") from None
     created = "" if made is None else f" (folder {made} created)"
     return target, f"{target}: copied from the shipped library{created}; written there"
+
+
+def _made_meanwhile(
+    found: Located, config: RobotConfig, taken: GaitError
+) -> tuple[Path, str | None]:
+    """The copy another command made since ``found`` was located (two plays of a fresh
+    folder's gait at once): used when it still plays the shipped steps; else ``taken``."""
+    if not found.fallback:
+        raise taken
+    try:
+        same = load_gait(found.user, config, online=False).same_motion(
+            load_gait(found.path, config, online=False)
+        )
+    except GaitError:
+        same = False
+    if not same:
+        raise taken
+    return found.user, f"{found.user}: copied from the shipped library by another command meanwhile"
 
 
 def take(found: Located, config: RobotConfig, *, write: bool) -> tuple[Path, list[str]]:

@@ -19,7 +19,7 @@ from hsagait.adapt import Saved, back_to_back, fold, now, update_online
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, HsagaitError, RigError, TagNotVisible, check_whole
 from hsagait.evaluate import Measurement, evaluate, velocity_from
-from hsagait.fileio import OutputLock, check_output_path
+from hsagait.fileio import WRITE_WAIT, OutputLock, check_output_path
 from hsagait.gait import (
     Gait,
     OnlineVelocity,
@@ -94,13 +94,15 @@ def store_velocity(
     kept in ``<folder>/.history/`` as the search does (``files.history_versions`` copies);
     return the new gait and that copy.
 
-    A read-modify-write under the file's output lock (as the online estimates are written;
-    ``lock=False`` when the caller already holds it): the file is read again, so that what
+    A read-modify-write under the file's output lock (as the online estimates are written,
+    waiting up to ``WRITE_WAIT`` s for another command's write; ``lock=False`` when the caller
+    already holds it): the file is read again, so that what
     another command wrote meanwhile is kept (its online estimate is the one ``estimate``
     continues), and nothing is stored (a GaitError) if the file no longer holds ``gait``'s
     steps (re-learned meanwhile) or another run is writing it. ``estimate(current)`` gives
     the online estimate to store (None: the file's stays)."""
-    with OutputLock.acquire(path, f"{path}", GaitError) if lock else contextlib.nullcontext():
+    held = OutputLock.acquire(path, f"{path}", GaitError, wait=WRITE_WAIT) if lock else None
+    with held or contextlib.nullcontext():
         current = gait
         if path.exists():
             current = load_gait(path, config, online=gait.ignored_online is None)

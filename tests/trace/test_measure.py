@@ -128,10 +128,14 @@ def test_measure_stores_nothing_into_a_gait_re_learned_meanwhile(
 
 
 def test_measure_does_not_write_a_gait_another_run_is_writing(
-    tmp_path: Path, config: RobotConfig
+    tmp_path: Path, config: RobotConfig, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """A search holds the gait file's output lock: measure names it and stores nothing."""
+    """A search holds the gait file's output lock (longer than a store waits for it): measure
+    names it and stores nothing."""
+    import hsagait.measure
     from hsagait.fileio import OutputLock
+
+    monkeypatch.setattr(hsagait.measure, "WRITE_WAIT", 0.1)
 
     locks: list[OutputLock] = []
     path, result = _measure_with(
