@@ -183,6 +183,21 @@ def check_output_path(
     return created
 
 
+def check_writable(path: Path, label: str, error: type[HsagaitError]) -> None:
+    """Raise ``error`` (one line beginning with ``label``) unless a file could be written at
+    ``path`` (atomically, as :func:`atomic_write_bytes` does) with its missing folders made;
+    nothing is left behind: the nearest folder that exists is probed."""
+    folder = Path(path).parent if str(Path(path).parent) else Path(".")
+    while not folder.exists() and folder.parent != folder:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise error(f"{label}: {folder} is a file, not a folder")
+    try:
+        _probe(folder)
+    except OSError as exc:
+        raise error(f"{label}: folder {folder} is not writable ({exc.strerror or exc})") from None
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically: temp file in the same folder, fsync, rename.
 

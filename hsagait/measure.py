@@ -19,7 +19,7 @@ from hsagait.adapt import Saved, back_to_back, fold, now, update_online
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, HsagaitError, RigError, TagNotVisible, check_whole
 from hsagait.evaluate import Measurement, evaluate, velocity_from
-from hsagait.fileio import WRITE_WAIT, OutputLock, check_output_path
+from hsagait.fileio import WRITE_WAIT, OutputLock, check_output_path, check_writable
 from hsagait.gait import (
     Gait,
     OnlineVelocity,
@@ -132,11 +132,15 @@ def online_after_runs(
     return fold(gait.online, samples, half_life, at)
 
 
-def check_store_paths(paths: Sequence[Path]) -> None:
-    """Refuse, before anything moves, gait files whose velocity could not be stored."""
-    for path in paths:
+def check_store_paths(paths: Sequence[Path], copies: Sequence[Path] = ()) -> None:
+    """Refuse, before anything moves, gait files whose velocity could not be stored (and
+    ``copies`` of shipped gaits that could not be made)."""
+    for path in [*paths, *copies]:
         try:
-            check_output_path(path, str(path), GaitError, create=False)
+            if path in copies:
+                check_writable(path, str(path), GaitError)
+            else:
+                check_output_path(path, str(path), GaitError, create=False)
         except GaitError as exc:
             raise GaitError(
                 f"{exc.template}; nothing was measured (to measure without storing, use {{store}})",

@@ -82,7 +82,9 @@ def measure(
     found = [locate(p, config) for p in gait_files]
     loaded = [(f, load_gait(f.path, config, online=not ignore_online)) for f in found]
     if store:
-        check_store_paths([f.path for f in found if not f.shipped])  # a copy: checked as made
+        check_store_paths(
+            [f.path for f in found if not f.shipped], [f.user for f in found if f.shipped]
+        )
     common.print_notes(
         notes_for([(f.path.stem, f.path, g) for f, g in loaded], config).drift_lines()
     )

@@ -13,9 +13,10 @@ from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
 from hsagait.errors import GaitError, check_whole
 from hsagait.evaluate import evaluate
+from hsagait.fileio import check_writable
 from hsagait.gait import check_step_delay, load_gait
 from hsagait.interfaces import NEUTRAL
-from hsagait.library import listing, locate, take, user_folder
+from hsagait.library import Located, listing, locate, take, user_folder
 
 Row = tuple[str, tuple[float, float, float] | None, float]
 
@@ -78,12 +79,22 @@ def play(
     check_step_delay(
         delay, "{step_delay}" if step_delay is not None else f"{found.path}: step_delay"
     )
+    unwritable = None if ignore_online else _unwritable(found)
+    record = not ignore_online and unwritable is None
+    if unwritable is not None:
+        common.err_console.print(
+            f"warning: {unwritable}: playing {gait.name} all the same; this run's online data "
+            "will not be stored (--ignore-online plays without storing it, and without this "
+            "warning)",
+            markup=False,
+            soft_wrap=True,
+        )
     with (
         common.view_session(view, config, "play") as shown,
         common.open_rig(ctx, config) as base,
     ):
         # The run goes into the gait's online estimate: a shipped gait's into its copy.
-        gait_file, lines = take(found, config, write=not ignore_online)
+        gait_file, lines = take(found, config, write=record)
         common.print_notes(lines)
         rig = common.viewed(base, shown)
         motion = cycles * len(gait.steps) * delay
@@ -98,7 +109,11 @@ def play(
         finally:
             rig.robot.apply(NEUTRAL)
     failed = 0
-    if not ignore_online:
+    if unwritable is not None:
+        common.err_console.print(
+            f"online data of this run not stored: {unwritable}", markup=False, soft_wrap=True
+        )
+    if record:
         recorder = Recorder(config)
         recorder.add(gait_file, gait, m.per_cycle, cycles, fresh=True)
         failed = common.report_online(recorder.save())
@@ -112,6 +127,17 @@ def play(
     )
     if failed:
         raise typer.Exit(1)
+
+
+def _unwritable(found: Located) -> str | None:
+    """Why the online estimate of ``found`` could not be written (its file, or for a shipped
+    gait its copy, in a folder that cannot be written), or None."""
+    target = found.user
+    try:
+        check_writable(target, f"{target}", GaitError)
+    except GaitError as exc:
+        return common.message(exc)
+    return None
 
 
 def gaits(
