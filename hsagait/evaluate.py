@@ -66,6 +66,13 @@ def evaluate(
         start = measure_pose(rig, settle_time)
     play_steps(rig, gait.steps, cycles, step_delay)
     end = measure_pose(rig, settle_time)
+    return measurement(start, end, cycles, step_delay, len(gait.steps))
+
+
+def measurement(
+    start: Pose, end: Pose, cycles: int, step_delay: float, steps_per_cycle: int
+) -> Measurement:
+    """The measurement of ``cycles`` cycles played from ``start`` to ``end``."""
     dx, dy, dth = end.relative_to(start)
     return Measurement(
         start=start,
@@ -73,7 +80,7 @@ def evaluate(
         cycles=cycles,
         step_delay=step_delay,
         per_cycle=(dx / cycles, dy / cycles, dth / cycles),
-        steps_per_cycle=len(gait.steps),
+        steps_per_cycle=steps_per_cycle,
     )
 
 

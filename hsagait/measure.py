@@ -1,10 +1,13 @@
-"""Repeated velocity measurement of a gait: mean and spread per cycle, stored in the gait file.
+"""Playing gaits on the rig within the cage: repeated velocity measurement of a gait (mean
+and spread per cycle, stored in the gait file) and the long runs of ``hsagait play``.
 
 ``repeats`` runs of ``cycles`` cycles each are played back to back (the end pose of one is the
 start pose of the next). Before each run the :class:`~hsagait.workspace.WorkspaceGuard` makes
 sure the robot is clear of the cage walls and its tag is seen, recovering if not (the
 simulator carries the robot back; on hardware ``prompt`` asks the user to); a run whose end
-pose is lost is repeated. The robot is left at neutral on every exit path.
+pose is lost, or that comes within the margin of a wall (a pose is read between every two
+cycles), is repeated. :func:`play_gait` plays one long run the same way, keeping the cycles
+played clear of the walls. The robot is left at neutral on every exit path.
 """
 
 from __future__ import annotations
@@ -15,10 +18,10 @@ from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 
-from hsagait.adapt import Saved, back_to_back, fold, now, update_online
+from hsagait.adapt import MEASURED_RUN, back_to_back, fold, now
 from hsagait.config import RobotConfig
 from hsagait.errors import GaitError, HsagaitError, RigError, TagNotVisible, check_whole
-from hsagait.evaluate import Measurement, evaluate, velocity_from
+from hsagait.evaluate import Measurement, velocity_from
 from hsagait.fileio import WRITE_WAIT, OutputLock, check_output_path, check_writable
 from hsagait.gait import (
     Gait,
@@ -30,9 +33,20 @@ from hsagait.gait import (
 )
 from hsagait.interfaces import NEUTRAL, Pose
 from hsagait.rig import Rig
-from hsagait.workspace import MAX_PAUSES, Prompt, WorkspaceGuard
+from hsagait.workspace import (
+    MAX_PAUSES,
+    PauseObserver,
+    Prompt,
+    RunCut,
+    WorkspaceError,
+    WorkspaceGuard,
+)
 
 TAG_LOST_IN_RUN = "robot tag lost during a run (run repeated)"
+WALL_IN_RUN = "robot came near the cage wall during a run (run repeated)"
+WALL_IN_PLAY = (
+    "robot came near the cage wall (the cycles since its last pose clear of it not counted)"
+)
 
 
 def check_measure_settings(cycles: int, repeats: int, step_delay: float | None = None) -> None:
@@ -52,18 +66,21 @@ def measure_gait(
     step_delay: float,
     settle_time: float = 0.0,
     prompt: Prompt | None = None,
+    on_pause: PauseObserver | None = None,
 ) -> tuple[Velocity, list[Measurement]]:
-    """Play ``repeats`` x ``cycles`` cycles of ``gait``; return its velocity and each run."""
+    """Play ``repeats`` x ``cycles`` cycles of ``gait``; return its velocity and each run (a
+    run cut at a wall, or whose end pose is lost, is repeated after a pause: ``on_pause``
+    hears each)."""
     check_measure_settings(cycles, repeats, step_delay)
-    guard = WorkspaceGuard(rig, settle_time=settle_time, prompt=prompt)
+    guard = WorkspaceGuard(rig, settle_time=settle_time, prompt=prompt, on_pause=on_pause)
     runs: list[Measurement] = []
     try:
         start: Pose | None = guard.ready()
-        cuts = 0
+        cuts = walls = 0
         while len(runs) < repeats:
             start = guard.ready(start)
             try:
-                m = evaluate(rig, gait, cycles, step_delay, start=start, settle_time=settle_time)
+                m = guard.walk(gait, cycles, step_delay, start)
             except TagNotVisible:
                 cuts += 1
                 if cuts > MAX_PAUSES:
@@ -73,12 +90,105 @@ def measure_gait(
                 guard.recover(TAG_LOST_IN_RUN, None)
                 start = None
                 continue
-            cuts = 0
+            except RunCut as cut:
+                walls += 1
+                if walls > MAX_PAUSES:
+                    raise WorkspaceError(
+                        f"a run of {cycles} cycles came near the cage wall {walls} times in a "
+                        f"row (the last after {cut.played} cycles): measure with fewer {{cycles}}",
+                        fields=("cycles",),
+                    ) from None
+                guard.recover(WALL_IN_RUN, cut.pause.pose)
+                start = None
+                continue
+            cuts = walls = 0
             runs.append(m)
             start = m.end
     finally:
         rig.robot.apply(NEUTRAL)
     return velocity_from(runs, step_delay), runs
+
+
+@dataclass(frozen=True)
+class Played:
+    """One :func:`play_gait`: the runs played clear of the walls, back to back (``fresh``:
+    the first, and the first after each pause, starts from standing), the cycles played in
+    all and those not counted (played into the wall's margin), and the cut that ended the
+    play where nobody could carry the robot back (``stopped``)."""
+
+    runs: list[Measurement]
+    fresh: list[bool]
+    cycles: int
+    cut: int = 0
+    stopped: RunCut | None = None
+
+    @property
+    def measured(self) -> int:
+        """The cycles measured clear of the walls."""
+        return sum(r.cycles for r in self.runs)
+
+    @property
+    def per_cycle(self) -> tuple[float, float, float] | None:
+        """The body-frame velocity per cycle over the stretches (None: nothing measured)."""
+        if len(self.runs) == 1:
+            return self.runs[0].per_cycle
+        n = self.measured
+        if n == 0:
+            return None
+        x, y, th = (sum(r.per_cycle[a] * r.cycles for r in self.runs) / n for a in range(3))
+        return (x, y, th)
+
+
+def play_gait(
+    rig: Rig,
+    gait: Gait,
+    cycles: int,
+    step_delay: float,
+    *,
+    settle_time: float = 0.0,
+    on_pause: PauseObserver | None = None,
+) -> Played:
+    """Play ``cycles`` cycles of ``gait`` within the cage, in back-to-back runs as long as the
+    gait's measured ones (``velocity.cycles``, else ``MEASURED_RUN``: so that each is a
+    sample like those the measured velocity comes from; a long run's body-frame displacement
+    would turn with the robot). When the robot comes within the margin of a wall (poses are
+    read between cycles, :meth:`~hsagait.workspace.WorkspaceGuard.walk`) the run pauses, the
+    rig carries it back to the centre (the simulator) and the rest of the cycles are played
+    from there; a rig that cannot carry it back stops the run there (``stopped``). The
+    cycles since the last pose clear of the wall are not measured (``cut``). The robot is
+    left at neutral; a robot that starts near the wall on such a rig is a WorkspaceError."""
+    piece = gait.velocity.cycles if gait.velocity is not None else MEASURED_RUN
+    guard = WorkspaceGuard(rig, settle_time=settle_time, on_pause=on_pause)
+    runs: list[Measurement] = []
+    fresh: list[bool] = []
+    left, cut = cycles, 0
+    stopped: RunCut | None = None
+    try:
+        start = guard.ready()
+        standing = True  # the next run starts from standing (not after a run of the gait)
+        while left > 0:
+            try:
+                run = guard.walk(gait, min(piece, left), step_delay, start)
+            except RunCut as wall:
+                if wall.kept is not None:
+                    runs.append(wall.kept)
+                    fresh.append(standing)
+                cut += wall.played - (0 if wall.kept is None else wall.kept.cycles)
+                left -= wall.played
+                if left > 0 and rig.recenter is None:
+                    stopped = wall
+                    break
+                if left > 0:
+                    guard.recover(WALL_IN_PLAY, wall.pause.pose, wall.kept)
+                    start, standing = guard.ready(), True
+                continue
+            runs.append(run)
+            fresh.append(standing)
+            left -= run.cycles
+            start, standing = run.end, False
+    finally:
+        rig.robot.apply(NEUTRAL)
+    return Played(runs, fresh, cycles - left, cut, stopped)
 
 
 def store_velocity(
@@ -160,7 +270,6 @@ class GaitMeasurement:
     backup: Path | None = None  # the previous version of the file, kept in .history/
     problem: HsagaitError | None = None  # why the velocity could not be stored
     online: OnlineVelocity | None = None  # the online estimate stored with it
-    saved: Saved | None = None  # without ``store``: the runs folded into the online estimate
 
 
 def measure_gaits(
@@ -175,12 +284,14 @@ def measure_gaits(
     prompt: Prompt | None = None,
     on_start: Callable[[Path, Gait, float], None] | None = None,
     on_measured: Callable[[GaitMeasurement], None] | None = None,
+    on_pause: PauseObserver | None = None,
 ) -> list[GaitMeasurement]:
     """Measure each gait in turn (at ``step_delay``, else its own, else the config's) and,
-    with ``store``, write its velocity into its file. With ``online`` (and a gait loaded
-    with its online section) the runs are also folded into the file's online estimate:
-    with the velocity, or on their own without ``store``. A velocity that cannot be stored
-    is kept in the result with its ``problem`` and the next gait is measured all the same."""
+    with ``store``, write its velocity into its file, with ``online`` (and a gait loaded with
+    its online section) the runs folded into the file's online estimate too; without
+    ``store`` nothing is written. A velocity that cannot be stored is kept in the result with
+    its ``problem`` and the next gait is measured all the same; ``on_pause`` hears every
+    workspace pause."""
     config = rig.config
     out: list[GaitMeasurement] = []
     for path, gait in gaits:
@@ -195,6 +306,7 @@ def measure_gaits(
             step_delay=delay,
             settle_time=config.search.settle_time,
             prompt=prompt,
+            on_pause=on_pause,
         )
         result = GaitMeasurement(path, gait, velocity, delay)
         record = online and gait.ignored_online is None
@@ -208,11 +320,6 @@ def measure_gaits(
                 result = GaitMeasurement(path, gait, velocity, delay, True, backup, None, estimate)
             except HsagaitError as exc:
                 result = GaitMeasurement(path, gait, velocity, delay, problem=exc)
-        elif record:
-            at = now()
-            samples = back_to_back(runs, at)
-            saved = update_online(path, gait, samples, config, at)
-            result = GaitMeasurement(path, gait, velocity, delay, online=saved.after, saved=saved)
         out.append(result)
         if on_measured is not None:
             on_measured(result)

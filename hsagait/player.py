@@ -14,6 +14,7 @@ from hsagait.gait import Step, check_step_delay
 from hsagait.rig import Rig
 
 StepObserver = Callable[[int, float], None]
+CycleCheck = Callable[[int], None]  # cycles done; may raise to stop at that cycle boundary
 
 
 def check_run(cycles: int, step_delay: float) -> None:
@@ -29,16 +30,30 @@ def play_steps(
     step_delay: float,
     *,
     on_step: StepObserver | None = None,
+    on_cycle: CycleCheck | None = None,
 ) -> float:
-    """Play ``steps`` ``cycles`` times; return the clock time at the end of the last step."""
+    """Play ``steps`` ``cycles`` times; return the clock time at the end of the last step.
+
+    ``on_cycle(done)`` is called at the boundary after cycle ``done`` (its last step has had
+    its time, the next cycle not begun), as a run's end pose is read; the time it takes (a
+    pose reading waits for a camera frame) is a pause there: the schedule of the steps after
+    it moves on by as much, so no step is cut short. What it raises stops the run at that
+    boundary (the caller leaves the robot safe)."""
     check_run(cycles, step_delay)
     clock = rig.clock
     t0 = clock.now()
     k = 0
-    for _ in range(cycles):
-        for step in steps:
+    for cycle in range(cycles):
+        for index, step in enumerate(steps):
             deadline = t0 + k * step_delay
             clock.sleep_until(deadline)
+            if index == 0 and cycle > 0 and on_cycle is not None:
+                before = clock.now()
+                on_cycle(cycle)
+                pause = clock.now() - before
+                if pause > 0:
+                    t0 += pause
+                    deadline += pause
             rig.robot.apply(step)
             if on_step is not None:
                 on_step(k, deadline)

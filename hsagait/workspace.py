@@ -10,23 +10,32 @@
   when they are done (hardware); with neither, :class:`WorkspaceError`.
 - :meth:`WorkspaceGuard.ready` returns a usable pose, recovering as often as needed (up to
   ``MAX_PAUSES`` times in a row).
+- :meth:`WorkspaceGuard.walk` plays a run of many cycles with a pose reading after every
+  cycle: a reading within the margin stops it at that cycle boundary (:class:`RunCut`,
+  with the cycles played clear of the wall before it), so a long run never walks into the
+  wall and no cycle near the wall is measured.
 
 Each caller keeps its own decision about the run that was going on: the search repeats a cut
-evaluation, measure repeats a cut run, the tracer stops.
+evaluation, measure repeats a cut run, play keeps the cycles before the cut and goes on from
+the centre (or stops where nobody can carry the robot back), the tracer stops.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from hsagait.errors import RigError, TagNotVisible
-from hsagait.evaluate import Measurement, measure_pose
+from hsagait.evaluate import Measurement, measure_pose, measurement
+from hsagait.gait import Gait
 from hsagait.interfaces import NEUTRAL, Pose
+from hsagait.player import check_run, play_steps
 from hsagait.rig import Rig
 
 TAG_RETRY_INTERVAL = 0.25  # s between pose attempts while the tag is lost
 MAX_PAUSES = 5  # pauses in a row (without a usable pose) before giving up
+MIN_CHECK_SPEED = 0.01  # m per cycle a run is taken to move at least (the HSABot's gaits: <= 5)
 
 WALL = "robot near the cage wall"
 TAG_NOT_VISIBLE = "robot tag not visible"
@@ -46,6 +55,28 @@ class NearWall(RigError):
     def __init__(self, message: str, pause: WorkspacePause) -> None:
         super().__init__(message)
         self.pause = pause
+
+
+class RunCut(NearWall):
+    """A run stopped by :meth:`WorkspaceGuard.walk` at the wall: ``played`` cycles were
+    played, ``kept`` measures those of them before the last reading clear of the wall (None:
+    none was), and ``pause`` says where the robot is."""
+
+    def __init__(
+        self, message: str, pause: WorkspacePause, kept: Measurement | None, played: int
+    ) -> None:
+        super().__init__(message, pause)
+        self.kept = kept
+        self.played = played
+
+
+class _AtWall(Exception):
+    """Internal: a reading between two cycles found the robot within the margin."""
+
+    def __init__(self, cycles: int, pose: Pose) -> None:
+        super().__init__(cycles)
+        self.cycles = cycles
+        self.pose = pose
 
 
 @dataclass(frozen=True)
@@ -135,6 +166,70 @@ class WorkspaceGuard:
                 f"of the cage wall (workspace.margin {self.workspace.margin:g} m)",
                 self.pause_for(WALL, pose),
             )
+
+    def walk(self, gait: Gait, cycles: int, step_delay: float, start: Pose) -> Measurement:
+        """Play ``cycles`` cycles of ``gait`` from ``start`` (a usable pose) and measure them,
+        reading a pose between cycles before the robot could reach the margin at twice the
+        fastest it has moved per cycle (at least ``MIN_CHECK_SPEED``): a short run far from
+        the walls is not read until its end (each reading takes camera time; a reading that
+        finds no tag is tried again a cycle later: the end pose decides).
+        :class:`RunCut` when a reading, or the end pose, is within the margin: the run stops
+        at that cycle boundary, the robot left where it is."""
+        check_run(cycles, step_delay)
+        clear, done, fastest = start, 0, MIN_CHECK_SPEED
+        due = self._next_reading(start, 0, fastest)
+
+        def between(cycle: int) -> None:
+            nonlocal clear, done, due, fastest
+            if cycle < due:
+                return
+            try:
+                pose = self.rig.poses.pose()
+            except TagNotVisible:
+                due = cycle + 1
+                return
+            if self.near_wall(pose):
+                raise _AtWall(cycle, pose)
+            moved = math.hypot(pose.x - clear.x, pose.y - clear.y) / (cycle - done)
+            fastest = max(fastest, moved)
+            clear, done = pose, cycle
+            due = self._next_reading(pose, cycle, fastest)
+
+        steps = len(gait.steps)
+        try:
+            play_steps(self.rig, gait.steps, cycles, step_delay, on_cycle=between)
+        except _AtWall as wall:
+            raise self._cut(start, clear, done, wall.cycles, wall.pose, step_delay, steps) from None
+        end = measure_pose(self.rig, self.settle_time)
+        if self.near_wall(end):
+            raise self._cut(start, clear, done, cycles, end, step_delay, steps)
+        return measurement(start, end, cycles, step_delay, steps)
+
+    def _next_reading(self, pose: Pose, cycle: int, speed: float) -> int:
+        """The cycle to read the pose after: before the robot, from ``pose`` after ``cycle``
+        cycles, could reach the margin at twice ``speed`` (m per cycle)."""
+        room = self.distance(pose) - self.workspace.margin
+        return cycle + max(1, int(room / (2 * speed)))
+
+    def _cut(
+        self,
+        start: Pose,
+        clear: Pose,
+        done: int,
+        played: int,
+        pose: Pose,
+        step_delay: float,
+        steps: int,
+    ) -> RunCut:
+        kept = measurement(start, clear, done, step_delay, steps) if done > 0 else None
+        distance = self.distance(pose)
+        return RunCut(
+            f"robot at ({pose.x:+.3f}, {pose.y:+.3f}) m came within {max(distance, 0):.3f} m "
+            f"of the cage wall (workspace.margin {self.workspace.margin:g} m)",
+            self.pause_for(WALL, pose, kept),
+            kept,
+            played,
+        )
 
     def recover(self, reason: str, pose: Pose | None, cut: Measurement | None = None) -> str:
         """Pause: neutral, then the rig recenters itself or the user is asked; return which

@@ -56,20 +56,19 @@ def test_ignore_online_neither_reads_nor_writes_it(fake, tmp_path: Path):
     assert "online:" not in gait.read_text()
 
 
-def test_measure_folds_its_runs_in_with_and_without_store(
+def test_measure_folds_its_runs_in_when_it_stores_and_no_store_writes_nothing(
     fake, tmp_path: Path, config: RobotConfig
 ):
     gait = tmp_path / "gaits" / "left.yaml"
-    velocity = load_gait(gait, config).velocity
+    before = gait.read_bytes()
     result = run("measure", str(gait), "-n", "3", "-r", "2", "--no-store")
     assert result.exit_code == 0, result.output
-    after = load_gait(gait, config)
-    assert after.velocity == velocity  # --no-store: the measured velocity stays
-    assert after.online is not None and after.online.steady is not None
-    assert after.online.steady.cycles == 5  # 2 x 3 cycles, the first after standing
+    # --no-store writes nothing, not even the online estimate (issue 33.3; it wrote that)
+    assert gait.read_bytes() == before and "online" not in result.output
+    assert not (tmp_path / "gaits" / ".history").exists()
     stored = run("measure", str(gait), "-n", "3", "-r", "2")
     assert stored.exit_code == 0, stored.output
-    assert "online estimate now 10 steady cycles" in stored.stdout
+    assert "online estimate now 5 steady cycles" in stored.stdout  # 2 x 3, the first fresh
     assert list((tmp_path / "gaits" / ".history").glob("left.*.yaml"))
 
 

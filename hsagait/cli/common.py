@@ -20,7 +20,7 @@ from hsagait.config import RobotConfig, find_user_config, load_config
 from hsagait.errors import HsagaitError, RigError
 from hsagait.factory import make_rig, rig_identity
 from hsagait.rig import Rig
-from hsagait.workspace import Prompt, WorkspacePause
+from hsagait.workspace import PauseObserver, Prompt, WorkspacePause
 
 if TYPE_CHECKING:
     from hsagait.view import View
@@ -223,6 +223,25 @@ def workspace_prompt(what: str) -> Prompt:
         ask_to_move_back()
 
     return prompt
+
+
+def workspace_paused(what: str) -> PauseObserver:
+    """The line ``what`` ('play', 'measure') says when the rig carried the robot back by itself
+    (on hardware :func:`workspace_prompt` has said why already)."""
+
+    def paused(pause: WorkspacePause, action: str) -> None:
+        if action != "recenter":
+            return
+        where = pause.where()
+        if pause.distance is not None:
+            where += f", {max(pause.distance, 0):.3f} m from the wall (margin {pause.margin:g} m)"
+        err_console.print(
+            f"{what} paused: {pause.reason}{where}; the simulator carried it back to the centre",
+            markup=False,
+            soft_wrap=True,
+        )
+
+    return paused
 
 
 VIEW_HELP = (

@@ -65,7 +65,10 @@ def measure(
         None, "--plot", help="Bar chart PNG of the velocities (like the paper's figure)."
     ),
     store: bool = typer.Option(
-        True, "--store/--no-store", help="Write the velocity into each gait file."
+        True,
+        "--store/--no-store",
+        help="Write the velocity and the runs' online estimate into each gait file (--no-store: "
+        "write nothing).",
     ),
     robot: str | None = common.ROBOT_OPTION,
     seed: int | None = common.SEED_OPTION,
@@ -73,8 +76,8 @@ def measure(
     view: str | None = common.VIEW_OPTION,
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
 ) -> None:
-    """Measure each gait's mean velocity and spread per cycle (body frame); the runs also go
-    into each gait's online estimate."""
+    """Measure each gait's mean velocity and spread per cycle (body frame); stored with the
+    runs folded into each gait's online estimate (unless --no-store)."""
     check_measure_settings(cycles, repeats, step_delay)
     if plot is not None:
         common.note_created(check_plot_path(plot))
@@ -102,7 +105,7 @@ def measure(
         rig = common.viewed(base, shown)
         gaits: list[tuple[Path, Gait]] = []
         for f, gait in loaded:  # what is stored of a shipped gait goes into its copy
-            path, lines = take(f, config, write=store or not ignore_online)
+            path, lines = take(f, config, write=store)
             common.print_notes(lines)
             gaits.append((path, gait))
 
@@ -121,6 +124,7 @@ def measure(
             prompt=common.workspace_prompt("measure"),
             on_start=starting,
             on_measured=measured,
+            on_pause=common.workspace_paused("measure"),
         )
     rows = [(_label(m.path, m.gait), m.velocity, len(m.gait.steps) * m.step_delay) for m in results]
     spread = "mean ± standard deviation" if repeats > 1 else "mean of one run: spread unknown"
@@ -153,7 +157,6 @@ def measure(
         )
         kept_plot = f" (previous kept as {backup})" if backup else ""
         common.console.print(f"plot: {plot}{kept_plot}", markup=False, soft_wrap=True)
-    online_failed = common.report_online([m.saved for m in results if m.saved is not None])
     failed = 0
     for m in results:
         if m.problem is not None:
@@ -168,7 +171,7 @@ def measure(
             f"{failed} of {len(results)} velocities not stored (printed above)",
             markup=False,
         )
-    if failed or online_failed:
+    if failed:
         raise typer.Exit(1)
 
 

@@ -12,11 +12,10 @@ from rich.table import Table
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
 from hsagait.errors import GaitError, check_whole
-from hsagait.evaluate import evaluate
 from hsagait.fileio import check_writable
 from hsagait.gait import check_step_delay, load_gait
-from hsagait.interfaces import NEUTRAL
 from hsagait.library import Located, listing, locate, take, user_folder
+from hsagait.measure import play_gait
 
 Row = tuple[str, tuple[float, float, float] | None, float]
 
@@ -69,7 +68,8 @@ def play(
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
 ) -> None:
     """Play a gait on the robot and print its measured velocity (added to the gait's online
-    estimate)."""
+    estimate). Near a cage wall the simulator pauses and carries the robot back to the
+    centre; a real robot stops there."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     found = locate(gait_file, config)
     gait = load_gait(found.path, config, online=not ignore_online)
@@ -104,10 +104,14 @@ def play(
             markup=False,
             soft_wrap=True,
         )
-        try:
-            m = evaluate(rig, gait, cycles, delay, settle_time=config.search.settle_time)
-        finally:
-            rig.robot.apply(NEUTRAL)
+        played = play_gait(
+            rig,
+            gait,
+            cycles,
+            delay,
+            settle_time=config.search.settle_time,
+            on_pause=common.workspace_paused("play"),
+        )
     failed = 0
     if unwritable is not None:
         common.err_console.print(
@@ -115,16 +119,35 @@ def play(
         )
     if record:
         recorder = Recorder(config)
-        recorder.add(gait_file, gait, m.per_cycle, cycles, fresh=True)
+        for run, fresh in zip(played.runs, played.fresh, strict=True):
+            recorder.add(gait_file, gait, run.per_cycle, run.cycles, fresh=fresh)
         failed = common.report_online(recorder.save())
     cycle_time = len(gait.steps) * delay
-    common.console.print(
-        velocity_table(
-            f"{gait.name}: {cycles} cycles at {delay:g} s/step on {rig.label}",
-            [(gait.name, m.per_cycle, cycle_time)],
-            config.body_length,
+    title = f"{gait.name}: {cycles} cycles at {delay:g} s/step on {rig.label}"
+    if played.cut or played.stopped is not None:
+        title = (
+            f"{gait.name}: {played.measured} of {played.cycles} cycles played clear of the "
+            f"walls, at {delay:g} s/step on {rig.label}"
         )
+    common.console.print(
+        velocity_table(title, [(gait.name, played.per_cycle, cycle_time)], config.body_length)
     )
+    if played.cut:
+        common.err_console.print(
+            f"{played.cut} cycle(s) played into the cage wall's margin were not measured (and "
+            "not added to the online estimate)",
+            markup=False,
+            soft_wrap=True,
+        )
+    if played.stopped is not None:
+        common.err_console.print(
+            f"error: play stopped after {played.cycles} of {cycles} cycles: {played.stopped}; "
+            f"{rig.label} cannot carry the robot back by itself: move it to the cage centre "
+            "and play again for the rest",
+            markup=False,
+            soft_wrap=True,
+        )
+        failed += 1
     if failed:
         raise typer.Exit(1)
 
