@@ -219,6 +219,7 @@ def _remeasure(rig: Rig, job: Job, settings: RunSettings, prompt: Prompt | None)
         step_delay=delay,
         settle_time=config.search.settle_time,
         prompt=prompt,
+        cycles_field="measure_cycles",
     )
     return _store(rig, job, velocity, runs)
 

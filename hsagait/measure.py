@@ -67,10 +67,12 @@ def measure_gait(
     settle_time: float = 0.0,
     prompt: Prompt | None = None,
     on_pause: PauseObserver | None = None,
+    cycles_field: str = "cycles",
 ) -> tuple[Velocity, list[Measurement]]:
     """Play ``repeats`` x ``cycles`` cycles of ``gait``; return its velocity and each run (a
     run cut at a wall, or whose end pose is lost, is repeated after a pause: ``on_pause``
-    hears each)."""
+    hears each). ``cycles_field``: the setting the error for runs too long for the cage
+    names (``measure_cycles`` for maintain's re-measurement)."""
     check_measure_settings(cycles, repeats, step_delay)
     guard = WorkspaceGuard(rig, settle_time=settle_time, prompt=prompt, on_pause=on_pause)
     runs: list[Measurement] = []
@@ -95,8 +97,9 @@ def measure_gait(
                 if walls > MAX_PAUSES:
                     raise WorkspaceError(
                         f"a run of {cycles} cycles came near the cage wall {walls} times in a "
-                        f"row (the last after {cut.played} cycles): measure with fewer {{cycles}}",
-                        fields=("cycles",),
+                        f"row (the last after {cut.played} cycles): measure with fewer "
+                        f"{{{cycles_field}}}",
+                        fields=(cycles_field,),
                     ) from None
                 guard.recover(WALL_IN_RUN, cut.pause.pose)
                 start = None

@@ -200,3 +200,19 @@ def test_measure_no_store_of_a_shipped_gait_makes_no_copy(
     result = run("measure", "forward", "-n", "2", "-r", "2", "--no-store")
     assert result.exit_code == 0, result.output
     assert list(tmp_path.iterdir()) == []  # no gaits folder, no copy, no online estimate
+
+
+def test_runs_too_long_for_the_cage_name_the_setting_of_the_caller(
+    tmp_path: Path, config: RobotConfig
+) -> None:
+    """maintain re-measures with --measure-cycles: the refusal names that setting."""
+    from hsagait.workspace import WorkspaceError
+
+    rig = walled(config, recenter=True)
+    with pytest.raises(WorkspaceError) as refused:
+        measure_gait(
+            rig, _forward(tmp_path, config), cycles=30, repeats=2, step_delay=0.1,
+            cycles_field="measure_cycles",
+        )  # fmt: skip
+    assert refused.value.fields == ("measure_cycles",)
+    assert str(refused.value).endswith("measure with fewer measure_cycles")
