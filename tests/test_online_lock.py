@@ -4,13 +4,15 @@ commands that copy the same shipped gait at once both use the one copy."""
 
 from __future__ import annotations
 
+import multiprocessing
 import threading
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from hsagait.adapt import Sample, now, update_online
-from hsagait.config import RobotConfig
+from hsagait.config import RobotConfig, load_config
 from hsagait.errors import GaitError
 from hsagait.fileio import OutputLock
 from hsagait.gait import load_gait
@@ -45,6 +47,35 @@ def test_two_writers_at_once_lose_no_run(tmp_path: Path, config: RobotConfig) ->
     online = load_gait(path, config).online
     assert online is not None and online.steady is not None
     assert online.steady.cycles == 2 * WRITES * 3
+
+
+def _write_runs(path: str, runs: int, go: Any) -> None:
+    """One process's share of :func:`test_two_processes_at_once_lose_no_run`."""
+    config = load_config(search_cwd=False)
+    gait = load_gait(Path(path), config)
+    go.wait()
+    for _ in range(runs):
+        sample = Sample((0.002, 0.0, 0.0), 3, False, now())
+        saved = update_online(Path(path), gait, [sample], config)
+        if saved.problem is not None:
+            raise SystemExit(f"lost a run: {saved.problem}")
+
+
+def test_two_processes_at_once_lose_no_run(tmp_path: Path, config: RobotConfig) -> None:
+    """As two `hsagait play`s ending together: two processes, 15 writes each, all kept."""
+    write_library(tmp_path)
+    path = tmp_path / "forward.yaml"
+    context = multiprocessing.get_context("fork")
+    go = context.Barrier(2)
+    workers = [context.Process(target=_write_runs, args=(str(path), 15, go)) for _ in range(2)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join(60)
+    assert [w.exitcode for w in workers] == [0, 0]
+    online = load_gait(path, config).online
+    assert online is not None and online.steady is not None
+    assert online.steady.cycles == 2 * 15 * 3
 
 
 def test_a_writer_held_up_too_long_says_by_whom(
