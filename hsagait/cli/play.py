@@ -134,8 +134,8 @@ def play(
     )
     if played.cut:
         common.err_console.print(
-            f"{played.cut} cycle(s) played into the cage wall's margin were not measured (and "
-            "not added to the online estimate)",
+            f"{played.cut} cycle(s) played into the cage wall's margin were not measured"
+            + (" (nor added to the online estimate)" if record else ""),
             markup=False,
             soft_wrap=True,
         )
