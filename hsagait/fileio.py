@@ -14,6 +14,7 @@ import re
 import shutil
 import stat
 import tempfile
+import time
 from collections.abc import Iterator, Mapping, Sequence
 from datetime import datetime
 from pathlib import Path
@@ -125,6 +126,32 @@ def read_yaml(path: Path, error: type[HsagaitError]) -> Any:
         raise error(f"{path}:{where}: YAML syntax error: {problem}") from None
 
 
+_WHERE_PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
+
+
+def yaml_line(path: Path, where: str) -> int | None:
+    """The line (1-based) of the YAML node a message names as ``field 'where'`` (dotted keys
+    and ``[n]`` items: ``velocity.mean``, ``steps[2]``) in the file at ``path``; None if the
+    file cannot be read or has no such node."""
+    try:
+        node = yaml.compose(Path(path).read_text(encoding="utf-8"), Loader=yaml.SafeLoader)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None
+    line: int | None = None
+    for key, index in _WHERE_PART.findall(where):
+        if isinstance(node, yaml.MappingNode) and key:
+            found = next(((k, v) for k, v in node.value if k.value == key), None)
+            if found is None:
+                return None
+            line, node = found[0].start_mark.line + 1, found[1]  # the key's line
+        elif isinstance(node, yaml.SequenceNode) and index and int(index) < len(node.value):
+            node = node.value[int(index)]
+            line = node.start_mark.line + 1
+        else:
+            return None
+    return line
+
+
 def check_folder(
     path: Path, label: str, error: type[HsagaitError], *, fields: tuple[str, ...] = ()
 ) -> None:
@@ -198,6 +225,21 @@ def check_output_path(
                 fields=fields,
             ) from None
     return created
+
+
+def check_writable(path: Path, label: str, error: type[HsagaitError]) -> None:
+    """Raise ``error`` (one line beginning with ``label``) unless a file could be written at
+    ``path`` (atomically, as :func:`atomic_write_bytes` does) with its missing folders made;
+    nothing is left behind: the nearest folder that exists is probed."""
+    folder = Path(path).parent if str(Path(path).parent) else Path(".")
+    while not folder.exists() and folder.parent != folder:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise error(f"{label}: {folder} is a file, not a folder")
+    try:
+        _probe(folder)
+    except OSError as exc:
+        raise error(f"{label}: folder {folder} is not writable ({exc.strerror or exc})") from None
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -338,6 +380,12 @@ def write_markdown_section(path: Path, heading: str, body: str, title: str) -> N
     atomic_write_text(path, text)
 
 
+LOCK_POLL = 0.02  # s between attempts while an output lock is held by another run
+# s a short read-modify-write of a file (a gait's online estimate, say) waits for another
+# command's: two plays ending at once are merged in turn, neither dropped.
+WRITE_WAIT = 10.0
+
+
 class OutputLock:
     """An exclusive claim on an output file for one run: ``<file>.lock`` next to it, locked
     with ``flock`` (released by the kernel if the process dies, so a stale lock file from a
@@ -349,11 +397,16 @@ class OutputLock:
         self.lock = lock
 
     @classmethod
-    def acquire(cls, path: Path, label: str, error: type[HsagaitError]) -> OutputLock:
-        """Claim ``path``; ``error`` (naming the pid holding it) if another run has it."""
+    def acquire(
+        cls, path: Path, label: str, error: type[HsagaitError], *, wait: float = 0.0
+    ) -> OutputLock:
+        """Claim ``path``; ``error`` (naming the pid holding it) if another run has it still
+        after ``wait`` seconds (0: at once; a short read-modify-write waits its turn)."""
         path = Path(path)
         lock = path.with_name(path.name + ".lock")
-        for _ in range(10):
+        deadline = time.monotonic() + wait
+        changed = 0
+        while True:
             try:
                 fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
             except OSError as exc:
@@ -365,10 +418,14 @@ class OutputLock:
                 os.close(fd)
                 if exc.errno not in (errno.EAGAIN, errno.EACCES):
                     raise error(f"{label}: cannot lock {lock} ({exc.strerror or exc})") from None
+                if time.monotonic() < deadline:
+                    time.sleep(LOCK_POLL)
+                    continue
                 who = f"process {owner}" if owner else "another process"
+                waited = f" (waited {wait:g} s)" if wait > 0 else ""
                 raise error(
-                    f"{label}: {path} is being written by {who} (lock {lock}); wait for it to "
-                    "finish or choose another output file"
+                    f"{label}: {path} is being written by {who} (lock {lock}){waited}; wait "
+                    "for it to finish or choose another output file"
                 ) from None
             # The holder before us may have removed the file after we opened it: only a lock
             # on the file still at that name counts.
@@ -381,7 +438,9 @@ class OutputLock:
                 os.write(fd, f"{os.getpid()}\n".encode())
                 return cls(path, fd, lock)
             os.close(fd)
-        raise error(f"{label}: cannot lock {lock}: it keeps changing")
+            changed += 1
+            if changed >= 10 and time.monotonic() >= deadline:
+                raise error(f"{label}: cannot lock {lock}: it keeps changing")
 
     def release(self) -> None:
         if self._fd < 0:

@@ -12,10 +12,10 @@ from rich.table import Table
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
 from hsagait.errors import GaitError, check_whole
-from hsagait.evaluate import evaluate
+from hsagait.fileio import check_writable
 from hsagait.gait import check_step_delay, load_gait
-from hsagait.interfaces import NEUTRAL
-from hsagait.library import listing, locate, take, user_folder
+from hsagait.library import Located, listing, locate, take, user_folder
+from hsagait.measure import play_gait
 
 Row = tuple[str, tuple[float, float, float] | None, float]
 
@@ -68,7 +68,8 @@ def play(
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
 ) -> None:
     """Play a gait on the robot and print its measured velocity (added to the gait's online
-    estimate)."""
+    estimate). Near a cage wall the simulator pauses and carries the robot back to the
+    centre; a real robot stops there."""
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     found = locate(gait_file, config)
     gait = load_gait(found.path, config, online=not ignore_online)
@@ -78,12 +79,22 @@ def play(
     check_step_delay(
         delay, "{step_delay}" if step_delay is not None else f"{found.path}: step_delay"
     )
+    unwritable = None if ignore_online else _unwritable(found)
+    record = not ignore_online and unwritable is None
+    if unwritable is not None:
+        common.err_console.print(
+            f"warning: {unwritable}: playing {gait.name} all the same; this run's online data "
+            "will not be stored (--ignore-online plays without storing it, and without this "
+            "warning)",
+            markup=False,
+            soft_wrap=True,
+        )
     with (
         common.view_session(view, config, "play") as shown,
         common.open_rig(ctx, config) as base,
     ):
         # The run goes into the gait's online estimate: a shipped gait's into its copy.
-        gait_file, lines = take(found, config, write=not ignore_online)
+        gait_file, lines = take(found, config, write=record)
         common.print_notes(lines)
         rig = common.viewed(base, shown)
         motion = cycles * len(gait.steps) * delay
@@ -93,25 +104,63 @@ def play(
             markup=False,
             soft_wrap=True,
         )
-        try:
-            m = evaluate(rig, gait, cycles, delay, settle_time=config.search.settle_time)
-        finally:
-            rig.robot.apply(NEUTRAL)
+        played = play_gait(
+            rig,
+            gait,
+            cycles,
+            delay,
+            settle_time=config.search.settle_time,
+            on_pause=common.workspace_paused("play"),
+        )
     failed = 0
-    if not ignore_online:
+    if unwritable is not None:
+        common.err_console.print(
+            f"online data of this run not stored: {unwritable}", markup=False, soft_wrap=True
+        )
+    if record:
         recorder = Recorder(config)
-        recorder.add(gait_file, gait, m.per_cycle, cycles, fresh=True)
+        for run, fresh in zip(played.runs, played.fresh, strict=True):
+            recorder.add(gait_file, gait, run.per_cycle, run.cycles, fresh=fresh)
         failed = common.report_online(recorder.save(), config)
     cycle_time = len(gait.steps) * delay
-    common.console.print(
-        velocity_table(
-            f"{gait.name}: {cycles} cycles at {delay:g} s/step on {rig.label}",
-            [(gait.name, m.per_cycle, cycle_time)],
-            config.body_length,
+    title = f"{gait.name}: {cycles} cycles at {delay:g} s/step on {rig.label}"
+    if played.cut or played.stopped is not None:
+        title = (
+            f"{gait.name}: {played.measured} of {played.cycles} cycles played clear of the "
+            f"walls, at {delay:g} s/step on {rig.label}"
         )
+    common.console.print(
+        velocity_table(title, [(gait.name, played.per_cycle, cycle_time)], config.body_length)
     )
+    if played.cut:
+        common.err_console.print(
+            f"{played.cut} cycle(s) played into the cage wall's margin were not measured"
+            + (" (nor added to the online estimate)" if record else ""),
+            markup=False,
+            soft_wrap=True,
+        )
+    if played.stopped is not None:
+        common.err_console.print(
+            f"error: play stopped after {played.cycles} of {cycles} cycles: {played.stopped}; "
+            f"{rig.label} cannot carry the robot back by itself: move it to the cage centre "
+            "and play again for the rest",
+            markup=False,
+            soft_wrap=True,
+        )
+        failed += 1
     if failed:
         raise typer.Exit(1)
+
+
+def _unwritable(found: Located) -> str | None:
+    """Why the online estimate of ``found`` could not be written (its file, or for a shipped
+    gait its copy, in a folder that cannot be written), or None."""
+    target = found.user
+    try:
+        check_writable(target, f"{target}", GaitError)
+    except GaitError as exc:
+        return common.message(exc)
+    return None
 
 
 def gaits(
