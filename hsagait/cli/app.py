@@ -190,12 +190,13 @@ def _register() -> None:
     servo.register(app)
     devices.register(app)
 
-    from hsagait.cli import calibrate, plot, track, view
+    from hsagait.cli import calibrate, export, plot, track, view
 
     track.register(app)
     calibrate.register(app)
     view.register(app)
     plot.register(app)
+    export.register(app)
 
     from hsagait.cli import virtual
 

@@ -10,10 +10,12 @@ import time
 from collections.abc import Sequence
 from dataclasses import fields
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from hsagait.cli import common
+from hsagait.cli.record import RECORD_OPTION, observed, record_session, recorded
 from hsagait.cli.search_options import (
     BUDGET_OPTION,
     COEF_OPTION,
@@ -59,6 +61,9 @@ from hsagait.search import (
 )
 from hsagait.view import View
 
+if TYPE_CHECKING:
+    from hsagait.export.record import Recording
+
 
 def _execute(
     ctx: typer.Context,
@@ -69,6 +74,7 @@ def _execute(
     resume_log: SearchLog | None = None,
     time_label: str = "total time",
     view: View | None = None,
+    record: Recording | None = None,
 ) -> SearchOutcome:
     """Open the rig, run, report; on interruption or error, say how to resume the log this
     run wrote (and only that one)."""
@@ -81,10 +87,10 @@ def _execute(
             SearchProgress(plan.reward.name, plan.total, progress_parts(plan)) as progress,
         ):
             outcome = run_search(
-                common.viewed(rig, view),
+                recorded(common.viewed(rig, view), record),
                 plan,
                 resume=resume_log,
-                observer=progress.observer(view),
+                observer=observed(progress.observer(view), record),
                 prompt=progress.prompt,
                 on_log=own.opened,
             )
@@ -122,12 +128,13 @@ def _run_plans(
     plans: Sequence[SearchPlan],
     invocation: Invocation,
     view: View | None,
+    record: Recording | None = None,
 ) -> None:
     """One plan, or the six presets of ``--reward all`` (each on a fresh rig) and their table;
     the output gaits are locked for the whole run, before any rig is opened."""
     if len(plans) == 1:
         with lock_outputs(plans):
-            _execute(ctx, config, plans[0], invocation, view=view)
+            _execute(ctx, config, plans[0], invocation, view=view, record=record)
         return
     started = time.monotonic()
     count = {"k": 0}
@@ -185,6 +192,7 @@ def search_cmd(
     seed: int | None = common.SEED_OPTION,
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> None:
     """Teach the robot a gait: the model search by default, Algorithm 1 with --method paper
     (196 evaluations of robot time per round)."""
@@ -205,8 +213,16 @@ def search_cmd(
             hint=None if hint is None else locate(hint, config).path,
             use_hint=not no_hint,
         )
-        with common.view_session(view, config, "search") as shown:
-            _run_plans(ctx, config, plans, invocation, shown)
+        if record is not None and len(plans) > 1:
+            raise HsagaitError(
+                "{record} records one search; with {reward} all record each preset on its own",
+                fields=("record", "reward"),
+            )
+        with (
+            common.view_session(view, config, "search") as shown,
+            record_session(record, config) as recording,
+        ):
+            _run_plans(ctx, config, plans, invocation, shown, recording)
         return
     resumed = resume_plan(
         config,
@@ -234,8 +250,17 @@ def search_cmd(
     with (
         lock_outputs([resumed.plan]),
         common.view_session(view, resumed.config, "search") as shown,
+        record_session(record, resumed.config) as recording,
     ):
-        _execute(ctx, resumed.config, resumed.plan, invocation, resume_log=logged, view=shown)
+        _execute(
+            ctx,
+            resumed.config,
+            resumed.plan,
+            invocation,
+            resume_log=logged,
+            view=shown,
+            record=recording,
+        )
 
 
 def refine_cmd(

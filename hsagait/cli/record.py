@@ -1,0 +1,80 @@
+"""`--record FILE.mcap`: the option and the recording session of the commands that move the
+robot (hsagait.export.record does the work)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import typer
+
+from hsagait.cli import common
+from hsagait.config import RobotConfig
+from hsagait.rig import Rig
+from hsagait.search.algorithm import SearchEvent
+
+if TYPE_CHECKING:
+    from hsagait.export.record import Recording
+
+RECORD_OPTION = typer.Option(
+    None,
+    "--record",
+    metavar="FILE.mcap",
+    help="Write the run to MCAP while it goes (poses, servo commands, rewards, pauses; "
+    "crash-safe: a killed run leaves what it did; the 'export' extra).",
+)
+
+
+@contextmanager
+def record_session(path: Path | None, config: RobotConfig) -> Iterator[Recording | None]:
+    """The recording asked for (``--record``), closed with how the run ended on every exit."""
+    if path is None:
+        yield None
+        return
+    from hsagait.export.record import Recording
+
+    recording = Recording(path, config, keep=config.files.history_versions)
+    if recording.created is not None:
+        common.console.print(f"created folder {recording.created}", markup=False, soft_wrap=True)
+    status = "run finished"
+    try:
+        yield recording
+    except KeyboardInterrupt:
+        status = "run interrupted"
+        raise
+    except typer.Exit as stop:
+        status = "run finished" if stop.exit_code == 0 else f"run stopped (exit {stop.exit_code})"
+        raise
+    except BaseException as exc:
+        status = f"run stopped: {exc}"
+        raise
+    finally:
+        recording.close(status)
+        kept = f" (previous kept as {recording.backup})" if recording.backup else ""
+        common.err_console.print(
+            f"record: {sum(recording.counts.values())} messages in {path}{kept}",
+            markup=False,
+            soft_wrap=True,
+        )
+
+
+def check_record(path: Path | None) -> None:
+    """Refuse an unwritable recording before anything moves."""
+    if path is not None:
+        from hsagait.export.record import check_record_path
+
+        check_record_path(path)
+
+
+def recorded(rig: Rig, recording: Recording | None) -> Rig:
+    """``rig``, recorded if there is a recording."""
+    return rig if recording is None else recording.wrap(rig)
+
+
+def observed(
+    observer: Callable[[SearchEvent], None], recording: Recording | None
+) -> Callable[[SearchEvent], None]:
+    """``observer``, and the recording told of each evaluation."""
+    return observer if recording is None else recording.observer(observer)

@@ -1,0 +1,255 @@
+"""``--record FILE.mcap``: a run written to MCAP while it goes, crash-safe.
+
+:class:`Recording` wraps the rig as the live view does: every pose reading (and the ground
+truth beside it), every servo command at the rig time it was sent, each recentring; the
+caller adds the search's evaluations, a trace's pose-log rows and log lines. Messages go into
+MCAP chunks (:class:`~hsagait.export.mcap_file.McapEvents`), and each evaluation, log line and
+trace row closes its chunk and writes it out and fsyncs, so a run killed with ``kill -9``
+leaves a file whose complete chunks a reader still opens (the summary at the end is written
+only by :meth:`Recording.close`). Topics, schemas and times are those of ``hsagait export``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import IO
+
+from hsagait import fileio
+from hsagait.config import RobotConfig
+from hsagait.errors import HsagaitError
+from hsagait.export.convert import MCAP_SUFFIX, Format, check_libraries
+from hsagait.export.mcap_file import McapEvents
+from hsagait.export.model import (
+    EVALUATION,
+    POSE,
+    TRACE_ROW,
+    TRUTH,
+    DataEvent,
+    Event,
+    ExportError,
+    JointsEvent,
+    Level,
+    NoteEvent,
+    PoseEvent,
+)
+from hsagait.export.sources import evaluation_data
+from hsagait.interfaces import NEUTRAL, Pose, PoseSource, Robot
+from hsagait.rig import Rig
+from hsagait.search.algorithm import SearchEvent
+from hsagait.search.evaluator import EvalResult
+from hsagait.search.log import EvaluationRecord, pose_to_json
+from hsagait.trace.log import CORRECTION, LogRow
+
+RECORD_FIELD = "record"  # the setting the CLI's --record fills
+
+
+def check_record_path(path: Path) -> Path | None:
+    """Refuse a recording that cannot be written (before the rig opens); return a folder
+    that was created for it."""
+    check_libraries(Format.MCAP)
+    label = f"{{{RECORD_FIELD}}} {path}"
+    if path.suffix.lower() != MCAP_SUFFIX:
+        raise ExportError(f"{label}: a recording must end in {MCAP_SUFFIX}", fields=(RECORD_FIELD,))
+    return fileio.check_output_path(path, label, ExportError, fields=(RECORD_FIELD,))
+
+
+def servo_names(config: RobotConfig) -> tuple[str, ...]:
+    """The 16 servos by leg: leg L's servos 4L..4L+3 are L0..L3 (A0, A1, ..., D3)."""
+    return tuple(f"{leg}{i}" for leg in config.legs for i in range(4))
+
+
+class Recording:
+    """One run recorded to ``path`` (see the module docstring). Use as a context manager."""
+
+    def __init__(self, path: Path, config: RobotConfig, keep: int = fileio.HISTORY_VERSIONS):
+        self.created = check_record_path(path)  # a folder made for it, if any
+        self.path = Path(path)
+        self.backup = fileio.keep_previous(self.path, ExportError, keep=keep)
+        try:
+            self._stream: IO[bytes] = open(self.path, "wb")  # noqa: SIM115 - kept open
+        except OSError as exc:
+            raise ExportError(f"{path}: cannot write ({exc.strerror or exc})") from None
+        self._sink = McapEvents(self._stream)
+        self._names = servo_names(config)
+        self.now = 0.0  # the latest rig time recorded
+        self._closed = False
+
+    @property
+    def counts(self) -> dict[str, int]:
+        return self._sink.counts
+
+    def write(self, event: Event) -> None:
+        if self._closed:
+            return
+        self.now = max(self.now, event.t)
+        self._sink.write(event)
+
+    def flush(self) -> None:
+        """Write out the chunk under way and fsync: all so far survives a kill."""
+        if self._closed:
+            return
+        self._sink.flush()
+        os.fsync(self._stream.fileno())
+
+    def pose(self, pose: Pose, topic: str = POSE) -> None:
+        self.write(PoseEvent(pose.t, pose.x, pose.y, pose.theta, topic))
+
+    def states(self, states: Sequence[float], t: float) -> None:
+        self.write(JointsEvent(t, self._names, tuple(float(s) for s in states)))
+
+    def note(self, text: str, level: Level = "info", name: str = "hsagait") -> None:
+        """A log line at the latest rig time, written out at once."""
+        self.write(NoteEvent(self.now, level, text, name))
+        self.flush()
+
+    def evaluation(self, event: SearchEvent) -> None:
+        """A finished search evaluation (its reward and the best so far), written out at once."""
+        result = event.result
+        if isinstance(result, EvalResult):
+            m = result.measurement
+            record = EvaluationRecord(
+                n=event.number,
+                round=event.round,
+                index=event.index,
+                leg=event.leg,
+                candidate=event.candidate,
+                pairs=event.pairs,
+                start=pose_to_json(m.start),
+                end=pose_to_json(m.end),
+                velocity=list(m.per_cycle),
+                velocity_bl=list(result.velocity_bl),
+                reward=result.reward,
+                best_reward=event.best_reward,
+                best_pairs=event.best_pairs,
+                improved=event.improved,
+                wall=round(result.wall[1] - result.wall[0], 6),
+                phase=event.phase,
+            )
+        elif isinstance(result, EvaluationRecord):  # answered from the log on resume
+            record = result
+        else:
+            record = EvaluationRecord(
+                n=event.number, round=event.round, index=event.index, pairs=event.pairs,
+                reward=result.reward, leg=event.leg, candidate=event.candidate,
+                best_reward=event.best_reward, improved=event.improved, phase=event.phase,
+            )  # fmt: skip
+        t = self.now if record.end is None else max(self.now, float(record.end[3]))
+        self.write(DataEvent(t, EVALUATION, evaluation_data(record)))
+        self.flush()
+
+    def observer(self, inner: Callable[[SearchEvent], None]) -> Callable[[SearchEvent], None]:
+        """``inner``, then the evaluation recorded."""
+
+        def observe(event: SearchEvent) -> None:
+            inner(event)
+            self.evaluation(event)
+
+        return observe
+
+    def trace_row(self, row: LogRow) -> None:
+        """A trace's pose-log row (its pose is recorded as it is read), written out at once."""
+        data: dict[str, object] = {
+            "event": row.event,
+            "phase": row.phase,
+            "segment": row.segment,
+            "kind": row.kind,
+            "gait": row.gait,
+            "cycles": row.cycles,
+        }
+        if row.cross_track is not None:
+            data["cross_track_mm"] = 1000.0 * row.cross_track
+        self.write(DataEvent(row.pose.t, TRACE_ROW, data))
+        if row.event == CORRECTION:
+            text = f"correction: {row.gait} x {row.cycles} (segment {row.segment})"
+            self.write(NoteEvent(row.pose.t, "info", text, "trace"))
+        self.flush()
+
+    def wrap(self, rig: Rig) -> Rig:
+        """``rig`` with its poses, commands and recentring recorded."""
+        recenter = rig.recenter
+        wrapped: Callable[[], None] | None = None
+        if recenter is not None:
+            inner_recenter = recenter
+
+            def wrapped() -> None:
+                self.note(
+                    "workspace pause: the robot carried back to the centre", "warning", "workspace"
+                )
+                inner_recenter()
+
+        return rig.with_(
+            robot=RecordedRobot(rig.robot, self, rig.clock.now),
+            poses=RecordedPoses(rig.poses, self, rig.truth),
+            recenter=wrapped,
+        )
+
+    def close(self, status: str | None = None) -> None:
+        """Write the last chunk and the summary (``status``, if given, as a last log line);
+        safe to call twice."""
+        if self._closed:
+            return
+        try:
+            if status is not None:
+                self.write(NoteEvent(self.now, "info", status, "hsagait"))
+            self._sink.finish()
+            self._stream.flush()
+            os.fsync(self._stream.fileno())
+        finally:
+            self._closed = True
+            self._stream.close()
+
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class RecordedPoses:
+    """A pose source that records every pose it reads (and the ground truth beside it)."""
+
+    def __init__(self, inner: PoseSource, recording: Recording, truth: PoseSource | None) -> None:
+        self.inner = inner
+        self.recording = recording
+        self.truth = truth
+
+    def pose(self) -> Pose:
+        pose = self.inner.pose()
+        self.recording.pose(pose)
+        if self.truth is not None and self.truth is not self.inner:
+            try:
+                truth = self.truth.pose()
+            except HsagaitError:
+                return pose
+            self.recording.pose(Pose(truth.x, truth.y, truth.theta, pose.t), TRUTH)
+        return pose
+
+    def close(self) -> None:
+        self.inner.close()
+
+
+class RecordedRobot:
+    """A robot that records the servo states it is sent, at the rig time they were sent."""
+
+    def __init__(self, inner: Robot, recording: Recording, now: Callable[[], float]) -> None:
+        self.inner = inner
+        self.recording = recording
+        self.now = now
+
+    def apply(self, states: Sequence[float]) -> None:
+        t = self.now()
+        self.inner.apply(states)
+        self.recording.states(states, t)
+
+    def neutral(self) -> None:
+        t = self.now()
+        self.inner.neutral()
+        self.recording.states(NEUTRAL, t)
+
+    def relax(self) -> None:
+        self.inner.relax()
+
+    def close(self) -> None:
+        self.inner.close()
