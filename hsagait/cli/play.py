@@ -11,6 +11,7 @@ from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
+from hsagait.cli.record import RECORD_OPTION, record_session, recorded
 from hsagait.errors import GaitError, check_whole
 from hsagait.evaluate import evaluate
 from hsagait.gait import check_step_delay, load_gait
@@ -66,6 +67,7 @@ def play(
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> None:
     """Play a gait on the robot and print its measured velocity (added to the gait's online
     estimate)."""
@@ -80,12 +82,13 @@ def play(
     )
     with (
         common.view_session(view, config, "play") as shown,
+        record_session(record, config) as recording,
         common.open_rig(ctx, config) as base,
     ):
         # The run goes into the gait's online estimate: a shipped gait's into its copy.
         gait_file, lines = take(found, config, write=not ignore_online)
         common.print_notes(lines)
-        rig = common.viewed(base, shown)
+        rig = recorded(common.viewed(base, shown), recording)
         motion = cycles * len(gait.steps) * delay
         common.err_console.print(
             f"playing {gait.name}: {cycles} cycles, {motion:g} s of motion on {rig.label} "

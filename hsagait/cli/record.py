@@ -14,9 +14,11 @@ from hsagait.cli import common
 from hsagait.config import RobotConfig
 from hsagait.rig import Rig
 from hsagait.search.algorithm import SearchEvent
+from hsagait.trace.log import LogRow
 
 if TYPE_CHECKING:
     from hsagait.export.record import Recording
+    from hsagait.view import View
 
 RECORD_OPTION = typer.Option(
     None,
@@ -78,3 +80,16 @@ def observed(
 ) -> Callable[[SearchEvent], None]:
     """``observer``, and the recording told of each evaluation."""
     return observer if recording is None else recording.observer(observer)
+
+
+def trace_rows(view: View | None, recording: Recording | None) -> Callable[[LogRow], None] | None:
+    """What a trace tells each pose-log row to: the live view and the recording, if any."""
+    hearers = [h.trace_row for h in (view, recording) if h is not None]
+    if not hearers:
+        return None
+
+    def hear(row: LogRow) -> None:
+        for hearer in hearers:
+            hearer(row)
+
+    return hear

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import typer
 
 from hsagait.cli import common
+from hsagait.cli.record import RECORD_OPTION, record_session, recorded, trace_rows
 from hsagait.config import RobotConfig
 from hsagait.errors import TraceError
 from hsagait.fileio import check_output_path
@@ -43,6 +44,7 @@ from hsagait.trace.shapes import DEFAULT_RADIUS, SHAPES
 from hsagait.trace.shapes import shape as built_in_shape
 
 if TYPE_CHECKING:
+    from hsagait.export.record import Recording
     from hsagait.view import View
 
 trace_app = typer.Typer(
@@ -125,6 +127,7 @@ class _Options:
     realtime: bool | None
     view: str | None
     ignore_online: bool = False
+    record: Path | None = None
 
 
 def _library(
@@ -178,15 +181,15 @@ def _run(
     if placement != "robot":
         path = place(shape, placement, config.workspace)
         check_in_workspace(path, config.workspace, label)
-    with _rig(ctx, config, o.view, f"trace {label}", o.age) as (rig, shown):
+    with _rig(ctx, config, o.view, f"trace {label}", o.age, o.record) as (rig, shown, recording):
         if placement == "robot":
             here = rig.poses.pose()
             path = place(shape, "robot", config.workspace, (here.x, here.y))
             check_in_workspace(path, config.workspace, label)
-        on_row = None
-        if shown is not None:
-            shown.target_path(path)
-            on_row = shown.trace_row
+        for hearer in (shown, recording):
+            if hearer is not None:
+                hearer.target_path(path)
+        on_row = trace_rows(shown, recording)
         mode = "open loop" if o.open_loop else f"closed loop ({o.controller})"
         common.err_console.print(
             f"tracing {label}: {len(path)} points, {path_length(path):.3f} m, {mode} on {rig.label}"
@@ -223,15 +226,21 @@ def _outputs(log: Path | None, plot: Path | None, stem: str) -> tuple[Path, Path
 
 @contextmanager
 def _rig(
-    ctx: typer.Context, config: RobotConfig, view: str | None, what: str, age: float | None
-) -> Iterator[tuple[Rig, View | None]]:
-    """The rig (aged first if asked), shown in the live view if there is one."""
+    ctx: typer.Context,
+    config: RobotConfig,
+    view: str | None,
+    what: str,
+    age: float | None,
+    record: Path | None = None,
+) -> Iterator[tuple[Rig, View | None, Recording | None]]:
+    """The rig (aged first if asked), shown in the live view and recorded if asked."""
     with (
         common.view_session(view, config, what) as shown,
+        record_session(record, config) as recording,
         common.open_rig(ctx, config) as base,
     ):
         common.age_rig(base, age)
-        yield common.viewed(base, shown), shown
+        yield recorded(common.viewed(base, shown), recording), shown, recording
 
 
 @contextmanager
@@ -332,6 +341,7 @@ def _options(
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> _Options:
     """The options every trace command shares (its parameters are those options)."""
     if paper_rule and controller not in (PREDICTIVE, PAPER):
@@ -341,6 +351,7 @@ def _options(
     return _Options(
         open_loop, plan, gaits, log, plot, tolerance, check_every,
         PAPER if paper_rule else controller, age, robot, seed, realtime, view, ignore_online,
+        record,
     )  # fmt: skip
 
 
@@ -442,6 +453,7 @@ def goto_cmd(
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> None:
     """Go to a pose on the table, closed loop; print the final error."""
     check_trace_settings(tolerance, None)
@@ -451,19 +463,20 @@ def goto_cmd(
     check_target(x, y, config.workspace)
     library = _library(gaits, config, GAIT_NAMES, ignore_online)
     log_path, plot_path = _outputs(log, plot, "goto")
-    with _rig(ctx, config, view, "goto", age) as (rig, shown):
+    with _rig(ctx, config, view, "goto", age, record) as (rig, shown, recording):
         navigator = Navigator(
             rig,
             library,
             tolerance=tolerance,
             log_path=log_path,
             observer=_observer(ctx),
-            on_row=None if shown is None else shown.trace_row,
+            on_row=trace_rows(shown, recording),
         )
         with _reporting_stops("goto", plot_path, config), navigator as nav:
-            if shown is not None:
-                here = nav.here
-                shown.target_path(((here.x, here.y), (x, y)))
+            here = nav.here
+            for hearer in (shown, recording):
+                if hearer is not None:
+                    hearer.target_path(((here.x, here.y), (x, y)))
             arrival = nav.goto(x, y, theta)
     result = navigator.result()
     plot_backup = _plot(result, "goto", plot_path, config)

@@ -22,6 +22,7 @@ from hsagait.export.model import (
     ROBOT_FRAME,
     SERVOS,
     TABLE_FRAME,
+    TARGET,
     TF,
     TRUTH,
     TRUTH_FRAME,
@@ -29,6 +30,7 @@ from hsagait.export.model import (
     Event,
     JointsEvent,
     NoteEvent,
+    PathEvent,
     PoseEvent,
     json_safe,
     nanoseconds,
@@ -131,6 +133,17 @@ class McapEvents:
                 timestamp=self._stamp(event.t), level=level, message=event.text, name=event.name
             )
             self._proto(LOG, event.t, log)
+        elif isinstance(event, PathEvent):
+            line = m.LinePrimitive(
+                type=m.LinePrimitiveLineType.LineStrip,
+                thickness=0.004,
+                points=[m.Point3(x=x, y=y, z=0.0) for x, y in event.points],
+                color=m.Color(r=0.24, g=0.47, b=0.9, a=1.0),
+            )
+            entity = m.SceneEntity(
+                timestamp=self._stamp(event.t), frame_id=TABLE_FRAME, id="target", lines=[line]
+            )
+            self._proto(TARGET, event.t, m.SceneUpdate(entities=[entity]))
         else:
             self._json(event)
 

@@ -25,6 +25,7 @@ SERVOS = "/servo/commands"  # the 16 servo states sent, as joint states
 LOG = "/log"  # corrections, pauses, rounds, stops: log messages
 EVALUATION = "/search/evaluation"  # each evaluation's reward and the best so far (JSON)
 TRACE_ROW = "/trace/pose_log"  # a trace's pose-log row: event, gait, cross-track error (JSON)
+TARGET = "/trace/target"  # the path a trace follows, or goto's line to its target (recordings)
 
 TABLE_FRAME = "table"
 ROBOT_FRAME = "robot"
@@ -68,6 +69,14 @@ class NoteEvent:
 
 
 @dataclass(frozen=True)
+class PathEvent:
+    """The path a trace follows (table frame, m), from rig time ``t`` on."""
+
+    t: float
+    points: tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
 class DataEvent:
     """A JSON record on one of the ``JSON_SCHEMAS`` topics."""
 
@@ -76,7 +85,7 @@ class DataEvent:
     data: Mapping[str, Any] = field(default_factory=dict)
 
 
-Event = PoseEvent | JointsEvent | NoteEvent | DataEvent
+Event = PoseEvent | JointsEvent | NoteEvent | PathEvent | DataEvent
 
 
 def nanoseconds(t: float) -> int:

@@ -32,6 +32,7 @@ from hsagait.export.model import (
     JointsEvent,
     Level,
     NoteEvent,
+    PathEvent,
     PoseEvent,
 )
 from hsagait.export.sources import evaluation_data
@@ -43,6 +44,7 @@ from hsagait.search.log import EvaluationRecord, pose_to_json
 from hsagait.trace.log import CORRECTION, LogRow
 
 RECORD_FIELD = "record"  # the setting the CLI's --record fills
+FLUSH_EVERY = 2.0  # s of rig time after which a recording is written out even between records
 
 
 def check_record_path(path: Path) -> Path | None:
@@ -74,6 +76,7 @@ class Recording:
         self._sink = McapEvents(self._stream)
         self._names = servo_names(config)
         self.now = 0.0  # the latest rig time recorded
+        self._flushed = 0.0  # the rig time of the latest flush
         self._closed = False
 
     @property
@@ -85,6 +88,8 @@ class Recording:
             return
         self.now = max(self.now, event.t)
         self._sink.write(event)
+        if self.now - self._flushed >= FLUSH_EVERY:
+            self.flush()
 
     def flush(self) -> None:
         """Write out the chunk under way and fsync: all so far survives a kill."""
@@ -92,6 +97,7 @@ class Recording:
             return
         self._sink.flush()
         os.fsync(self._stream.fileno())
+        self._flushed = self.now
 
     def pose(self, pose: Pose, topic: str = POSE) -> None:
         self.write(PoseEvent(pose.t, pose.x, pose.y, pose.theta, topic))
@@ -164,6 +170,11 @@ class Recording:
         if row.event == CORRECTION:
             text = f"correction: {row.gait} x {row.cycles} (segment {row.segment})"
             self.write(NoteEvent(row.pose.t, "info", text, "trace"))
+        self.flush()
+
+    def target_path(self, points: Sequence[tuple[float, float]]) -> None:
+        """The path a trace follows (table frame), from now on; written out at once."""
+        self.write(PathEvent(self.now, tuple((float(x), float(y)) for x, y in points)))
         self.flush()
 
     def wrap(self, rig: Rig) -> Rig:

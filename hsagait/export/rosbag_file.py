@@ -20,6 +20,7 @@ from hsagait.export.model import (
     ROBOT_FRAME,
     SERVOS,
     TABLE_FRAME,
+    TARGET,
     TF,
     TRUTH,
     TRUTH_FRAME,
@@ -27,6 +28,7 @@ from hsagait.export.model import (
     Event,
     JointsEvent,
     NoteEvent,
+    PathEvent,
     PoseEvent,
     json_safe,
     nanoseconds,
@@ -37,6 +39,7 @@ TF_MESSAGE = "tf2_msgs/msg/TFMessage"
 JOINT_STATE = "sensor_msgs/msg/JointState"
 LOG_MESSAGE = "rcl_interfaces/msg/Log"
 STRING = "std_msgs/msg/String"
+PATH = "nav_msgs/msg/Path"
 BAG_VERSION: Literal[8, 9] = 9
 # rcl_interfaces/msg/Log levels
 LEVELS = {"debug": 10, "info": 20, "warning": 30, "error": 40}
@@ -121,6 +124,20 @@ class BagEvents:
                 line=0,
             )
             self._write(LOG, LOG_MESSAGE, event.t, message)
+        elif isinstance(event, PathEvent):
+            header = self._header(event.t, TABLE_FRAME)
+            level = types["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
+            poses = [
+                types[POSE_STAMPED](
+                    header=header,
+                    pose=types["geometry_msgs/msg/Pose"](
+                        position=types["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
+                        orientation=level,
+                    ),
+                )
+                for x, y in event.points
+            ]
+            self._write(TARGET, PATH, event.t, types[PATH](header=header, poses=poses))
         else:
             self._json(event)
 
