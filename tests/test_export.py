@@ -392,3 +392,18 @@ def test_a_recording_killed_with_sigkill_opens_with_everything_up_to_the_kill(
     with open(tmp_path / "run.mcap", "rb") as handle, pytest.raises(McapError):
         make_reader(handle).get_summary()  # no summary: it was killed before the end
     assert read_log(tmp_path / "run.jsonl").evaluations  # the search log survives too
+
+
+def test_record_takes_one_search(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    one_line_error(
+        run("search", "--reward", "all", "--record", "all.mcap"),
+        r"--record records one search; with --reward all record each preset on its own",
+    )
+    one_line_error(
+        run("search", "--reward", "forward", "--record", "run.txt"),
+        r"--record run\.txt: a recording must end in \.mcap",
+    )
+    assert (
+        not (tmp_path / "all.mcap").exists() and not (tmp_path / "gaits" / "forward.yaml").exists()
+    )

@@ -1,5 +1,9 @@
 """`--record FILE.mcap`: the option and the recording session of the commands that move the
-robot (hsagait.export.record does the work)."""
+robot (hsagait.export.record does the work).
+
+trace, goto and play hand their recording on; a search runs inside :func:`watched`, and its
+run (one per session) finds the session's recording with :func:`active`.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ import typer
 
 from hsagait.cli import common
 from hsagait.config import RobotConfig
+from hsagait.errors import HsagaitError
 from hsagait.rig import Rig
 from hsagait.search.algorithm import SearchEvent
 from hsagait.trace.log import LogRow
@@ -29,6 +34,28 @@ RECORD_OPTION = typer.Option(
 )
 
 
+_ACTIVE: list[Recording] = []  # the recording of the session under way (one at most)
+
+
+def active() -> Recording | None:
+    """The recording of the session under way (:func:`record_session`), if any."""
+    return _ACTIVE[-1] if _ACTIVE else None
+
+
+@contextmanager
+def watched(
+    view: str | None, record: Path | None, config: RobotConfig, what: str, *, searches: int = 1
+) -> Iterator[View | None]:
+    """The live view and the recording of a search (``--reward all``: no recording)."""
+    if record is not None and searches > 1:
+        raise HsagaitError(
+            "{record} records one search; with {reward} all record each preset on its own",
+            fields=("record", "reward"),
+        )
+    with common.view_session(view, config, what) as shown, record_session(record, config):
+        yield shown
+
+
 @contextmanager
 def record_session(path: Path | None, config: RobotConfig) -> Iterator[Recording | None]:
     """The recording asked for (``--record``), closed with how the run ended on every exit."""
@@ -38,6 +65,7 @@ def record_session(path: Path | None, config: RobotConfig) -> Iterator[Recording
     from hsagait.export.record import Recording
 
     recording = Recording(path, config, keep=config.files.history_versions)
+    _ACTIVE.append(recording)
     if recording.created is not None:
         common.console.print(f"created folder {recording.created}", markup=False, soft_wrap=True)
     status = "run finished"
@@ -53,6 +81,7 @@ def record_session(path: Path | None, config: RobotConfig) -> Iterator[Recording
         status = f"run stopped: {exc}"
         raise
     finally:
+        _ACTIVE.remove(recording)
         recording.close(status)
         kept = f" (previous kept as {recording.backup})" if recording.backup else ""
         common.err_console.print(

@@ -10,12 +10,11 @@ import time
 from collections.abc import Sequence
 from dataclasses import fields
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import typer
 
 from hsagait.cli import common
-from hsagait.cli.record import RECORD_OPTION, observed, record_session, recorded
+from hsagait.cli.record import RECORD_OPTION, active, observed, recorded, watched
 from hsagait.cli.search_options import (
     BUDGET_OPTION,
     COEF_OPTION,
@@ -61,9 +60,6 @@ from hsagait.search import (
 )
 from hsagait.view import View
 
-if TYPE_CHECKING:
-    from hsagait.export.record import Recording
-
 
 def _execute(
     ctx: typer.Context,
@@ -74,7 +70,6 @@ def _execute(
     resume_log: SearchLog | None = None,
     time_label: str = "total time",
     view: View | None = None,
-    record: Recording | None = None,
 ) -> SearchOutcome:
     """Open the rig, run, report; on interruption or error, say how to resume the log this
     run wrote (and only that one)."""
@@ -87,10 +82,10 @@ def _execute(
             SearchProgress(plan.reward.name, plan.total, progress_parts(plan)) as progress,
         ):
             outcome = run_search(
-                recorded(common.viewed(rig, view), record),
+                recorded(common.viewed(rig, view), active()),
                 plan,
                 resume=resume_log,
-                observer=observed(progress.observer(view), record),
+                observer=observed(progress.observer(view), active()),
                 prompt=progress.prompt,
                 on_log=own.opened,
             )
@@ -128,13 +123,12 @@ def _run_plans(
     plans: Sequence[SearchPlan],
     invocation: Invocation,
     view: View | None,
-    record: Recording | None = None,
 ) -> None:
     """One plan, or the six presets of ``--reward all`` (each on a fresh rig) and their table;
     the output gaits are locked for the whole run, before any rig is opened."""
     if len(plans) == 1:
         with lock_outputs(plans):
-            _execute(ctx, config, plans[0], invocation, view=view, record=record)
+            _execute(ctx, config, plans[0], invocation, view=view)
         return
     started = time.monotonic()
     count = {"k": 0}
@@ -213,16 +207,8 @@ def search_cmd(
             hint=None if hint is None else locate(hint, config).path,
             use_hint=not no_hint,
         )
-        if record is not None and len(plans) > 1:
-            raise HsagaitError(
-                "{record} records one search; with {reward} all record each preset on its own",
-                fields=("record", "reward"),
-            )
-        with (
-            common.view_session(view, config, "search") as shown,
-            record_session(record, config) as recording,
-        ):
-            _run_plans(ctx, config, plans, invocation, shown, recording)
+        with watched(view, record, config, "search", searches=len(plans)) as shown:
+            _run_plans(ctx, config, plans, invocation, shown)
         return
     resumed = resume_plan(
         config,
@@ -249,18 +235,9 @@ def search_cmd(
     )
     with (
         lock_outputs([resumed.plan]),
-        common.view_session(view, resumed.config, "search") as shown,
-        record_session(record, resumed.config) as recording,
+        watched(view, record, resumed.config, "search") as shown,
     ):
-        _execute(
-            ctx,
-            resumed.config,
-            resumed.plan,
-            invocation,
-            resume_log=logged,
-            view=shown,
-            record=recording,
-        )
+        _execute(ctx, resumed.config, resumed.plan, invocation, resume_log=logged, view=shown)
 
 
 def refine_cmd(

@@ -6,7 +6,7 @@
 - :mod:`~hsagait.export.mcap_file`: events as MCAP with Foxglove's schemas
 - :mod:`~hsagait.export.rosbag_file`: events as a ROS 2 bag with standard messages
 - :mod:`~hsagait.export.convert`: ``hsagait export``, written atomically
-- :mod:`~hsagait.export.record`: ``--record``, a run written to MCAP as it goes
+- :mod:`~hsagait.export.record`: a run recorded to MCAP as it goes
 - ``layouts/``: Foxglove layouts for a search and a trace (:func:`layout_path`)
 """
 

@@ -1,4 +1,4 @@
-"""``--record FILE.mcap``: a run written to MCAP while it goes, crash-safe.
+"""A run recorded to an MCAP file while it goes, crash-safe.
 
 :class:`Recording` wraps the rig as the live view does: every pose reading (and the ground
 truth beside it), every servo command at the rig time it was sent, each recentring; the
@@ -43,7 +43,7 @@ from hsagait.search.evaluator import EvalResult
 from hsagait.search.log import EvaluationRecord, pose_to_json
 from hsagait.trace.log import CORRECTION, LogRow
 
-RECORD_FIELD = "record"  # the setting the CLI's --record fills
+RECORD_FIELD = "record"  # the setting a recording's file is given in
 FLUSH_EVERY = 2.0  # s of rig time after which a recording is written out even between records
 
 

@@ -2,7 +2,7 @@
 
 The kind of log is told from its first line, not its name; anything else (or a search log of
 a format this hsagait does not read) is refused in one line. A log cut short by a crash
-exports what it has: a search log's torn last line is ignored (as ``--resume`` does), and so
+exports what it has: a search log's torn last line is ignored (as a resumed search does), and so
 is a pose log's last row when it has no line end.
 """
 
@@ -42,7 +42,7 @@ from hsagait.search.log import (
 
 SEARCH, TRACE, TRACK = "search", "trace", "track"  # the kinds of log
 TRACE_COLUMNS = ("t", "x", "y", "theta", "event")  # a trace's (or goto's) pose log begins so
-TRACK_COLUMNS = ("frame", "t", "x", "y", "theta")  # hsagait track --csv
+TRACK_COLUMNS = ("frame", "t", "x", "y", "theta")  # the CSV hsagait track writes
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ def read_events(path: Path) -> LogEvents:
         return LogEvents(TRACK, events, truncated)
     raise ExportError(
         f"{path}: not an hsagait log; export reads a search log (.jsonl), a trace's or "
-        "goto's pose log (.csv) and a track CSV (hsagait track --csv)"
+        "goto's pose log (.csv) and the CSV of hsagait track"
     )
 
 
