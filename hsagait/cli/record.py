@@ -91,14 +91,6 @@ def record_session(path: Path | None, config: RobotConfig) -> Iterator[Recording
         )
 
 
-def check_record(path: Path | None) -> None:
-    """Refuse an unwritable recording before anything moves."""
-    if path is not None:
-        from hsagait.export.record import check_record_path
-
-        check_record_path(path)
-
-
 def recorded(rig: Rig, recording: Recording | None) -> Rig:
     """``rig``, recorded if there is a recording."""
     return rig if recording is None else recording.wrap(rig)
