@@ -19,6 +19,7 @@ import pytest
 from hsagait.config import load_config
 from hsagait.export import LAYOUTS, layout_path
 from hsagait.export.model import (
+    CAMERA,
     EVALUATION,
     LOG,
     POSE,
@@ -389,6 +390,13 @@ def test_a_recording_killed_with_sigkill_opens_with_everything_up_to_the_kill(
         nanoseconds(e["end"][3]) for e in logged[: len(recorded)]
     ]
     assert on(items, POSE) and on(items, SERVOS)
+    # The simulated camera's frames, JPEG, each stamped with the rig time it was rendered at;
+    # a pose is stamped with its frame's time, so each frame's time is a pose's.
+    frames = on(items, CAMERA)
+    assert frames and {s.name for s, _, _ in frames} == {"foxglove.CompressedImage"}
+    assert all(b"\xff\xd8\xff" in m.data for _, _, m in frames)  # a JPEG inside
+    pose_times = {m.log_time for _, _, m in on(items, POSE)}
+    assert {m.log_time for _, _, m in frames} <= pose_times
     with open(tmp_path / "run.mcap", "rb") as handle, pytest.raises(McapError):
         make_reader(handle).get_summary()  # no summary: it was killed before the end
     assert read_log(tmp_path / "run.jsonl").evaluations  # the search log survives too

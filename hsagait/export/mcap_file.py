@@ -16,6 +16,8 @@ from typing import IO, Any
 
 from hsagait import __version__
 from hsagait.export.model import (
+    CAMERA,
+    CAMERA_FRAME,
     JSON_SCHEMAS,
     LOG,
     POSE,
@@ -28,6 +30,7 @@ from hsagait.export.model import (
     TRUTH_FRAME,
     DataEvent,
     Event,
+    ImageEvent,
     JointsEvent,
     NoteEvent,
     PathEvent,
@@ -144,6 +147,14 @@ class McapEvents:
                 timestamp=self._stamp(event.t), frame_id=TABLE_FRAME, id="target", lines=[line]
             )
             self._proto(TARGET, event.t, m.SceneUpdate(entities=[entity]))
+        elif isinstance(event, ImageEvent):
+            image = m.CompressedImage(
+                timestamp=self._stamp(event.t),
+                frame_id=CAMERA_FRAME,
+                data=event.jpeg,
+                format="jpeg",
+            )
+            self._proto(CAMERA, event.t, image)
         else:
             self._json(event)
 

@@ -25,11 +25,13 @@ SERVOS = "/servo/commands"  # the 16 servo states sent, as joint states
 LOG = "/log"  # corrections, pauses, rounds, stops: log messages
 EVALUATION = "/search/evaluation"  # each evaluation's reward and the best so far (JSON)
 TRACE_ROW = "/trace/pose_log"  # a trace's pose-log row: event, gait, cross-track error (JSON)
+CAMERA = "/camera/image"  # the overhead camera's frames, JPEG (recordings, tracked rigs)
 TARGET = "/trace/target"  # the path a trace follows, or goto's line to its target (recordings)
 
 TABLE_FRAME = "table"
 ROBOT_FRAME = "robot"
 TRUTH_FRAME = "robot_truth"
+CAMERA_FRAME = "camera"
 
 Level = Literal["debug", "info", "warning", "error"]
 
@@ -69,6 +71,14 @@ class NoteEvent:
 
 
 @dataclass(frozen=True)
+class ImageEvent:
+    """A camera frame, JPEG-compressed, captured at rig time ``t``."""
+
+    t: float
+    jpeg: bytes
+
+
+@dataclass(frozen=True)
 class PathEvent:
     """The path a trace follows (table frame, m), from rig time ``t`` on."""
 
@@ -85,7 +95,7 @@ class DataEvent:
     data: Mapping[str, Any] = field(default_factory=dict)
 
 
-Event = PoseEvent | JointsEvent | NoteEvent | PathEvent | DataEvent
+Event = PoseEvent | JointsEvent | NoteEvent | PathEvent | ImageEvent | DataEvent
 
 
 def nanoseconds(t: float) -> int:

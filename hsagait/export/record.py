@@ -11,10 +11,11 @@ only by :meth:`Recording.close`). Topics, schemas and times are those of ``hsaga
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import IO
+from typing import IO, TYPE_CHECKING
 
 from hsagait import fileio
 from hsagait.config import RobotConfig
@@ -29,6 +30,7 @@ from hsagait.export.model import (
     DataEvent,
     Event,
     ExportError,
+    ImageEvent,
     JointsEvent,
     Level,
     NoteEvent,
@@ -43,8 +45,16 @@ from hsagait.search.evaluator import EvalResult
 from hsagait.search.log import EvaluationRecord, pose_to_json
 from hsagait.trace.log import CORRECTION, LogRow
 
+if TYPE_CHECKING:
+    import numpy as np
+
+    from hsagait.tracking.tracker import FrameResult
+
 RECORD_FIELD = "record"  # the setting a recording's file is given in
 FLUSH_EVERY = 2.0  # s of rig time after which a recording is written out even between records
+FRAME_INTERVAL = 0.2  # s of rig time between camera frames recorded
+FRAME_SCALE = 0.5  # camera frames are downscaled by this factor
+JPEG_QUALITY = 80
 
 
 def check_record_path(path: Path) -> Path | None:
@@ -77,6 +87,7 @@ class Recording:
         self._names = servo_names(config)
         self.now = 0.0  # the latest rig time recorded
         self._flushed = 0.0  # the rig time of the latest flush
+        self._last_frame = -math.inf  # the rig time of the latest frame recorded
         self._closed = False
 
     @property
@@ -177,8 +188,31 @@ class Recording:
         self.write(PathEvent(self.now, tuple((float(x), float(y)) for x, y in points)))
         self.flush()
 
+    def frame(self, image: np.ndarray, result: FrameResult) -> None:
+        """A camera frame, at most every ``FRAME_INTERVAL`` s of rig time, downscaled and
+        JPEG-compressed, stamped with its capture time."""
+        if self._closed or result.t - self._last_frame < FRAME_INTERVAL:
+            return
+        import cv2
+
+        self._last_frame = result.t
+        small = cv2.resize(
+            image, None, fx=FRAME_SCALE, fy=FRAME_SCALE, interpolation=cv2.INTER_AREA
+        )
+        ok, jpeg = cv2.imencode(".jpg", small, [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])
+        if ok:
+            self.write(ImageEvent(result.t, jpeg.tobytes()))
+
     def wrap(self, rig: Rig) -> Rig:
-        """``rig`` with its poses, commands and recentring recorded."""
+        """``rig`` with its poses, commands, recentring and (from a camera tracker) camera
+        frames recorded."""
+        from hsagait.tracking.tracker import TrackedPoseSource
+
+        source: object = rig.poses
+        while not isinstance(source, TrackedPoseSource) and hasattr(source, "inner"):
+            source = source.inner  # through other wrappers (the live view's)
+        if isinstance(source, TrackedPoseSource):
+            source.add_frame_observer(self.frame)
         recenter = rig.recenter
         wrapped: Callable[[], None] | None = None
         if recenter is not None:

@@ -15,6 +15,8 @@ from pathlib import Path
 from typing import Any, Literal
 
 from hsagait.export.model import (
+    CAMERA,
+    CAMERA_FRAME,
     LOG,
     POSE,
     ROBOT_FRAME,
@@ -26,6 +28,7 @@ from hsagait.export.model import (
     TRUTH_FRAME,
     DataEvent,
     Event,
+    ImageEvent,
     JointsEvent,
     NoteEvent,
     PathEvent,
@@ -40,6 +43,7 @@ JOINT_STATE = "sensor_msgs/msg/JointState"
 LOG_MESSAGE = "rcl_interfaces/msg/Log"
 STRING = "std_msgs/msg/String"
 PATH = "nav_msgs/msg/Path"
+IMAGE = "sensor_msgs/msg/CompressedImage"
 BAG_VERSION: Literal[8, 9] = 9
 # rcl_interfaces/msg/Log levels
 LEVELS = {"debug": 10, "info": 20, "warning": 30, "error": 40}
@@ -138,6 +142,15 @@ class BagEvents:
                 for x, y in event.points
             ]
             self._write(TARGET, PATH, event.t, types[PATH](header=header, poses=poses))
+        elif isinstance(event, ImageEvent):
+            import numpy as np
+
+            image = types[IMAGE](
+                header=self._header(event.t, CAMERA_FRAME),
+                format="jpeg",
+                data=np.frombuffer(event.jpeg, dtype=np.uint8),
+            )
+            self._write(CAMERA, IMAGE, event.t, image)
         else:
             self._json(event)
 
