@@ -266,6 +266,7 @@ def refine_cmd(
     seed: int | None = common.SEED_OPTION,
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> None:
     """Refine a searched gait: search again from it (the model by default; --method paper:
     Algorithm 1, --rounds rounds chained)."""
@@ -287,7 +288,7 @@ def refine_cmd(
         replace=replace,
     )
     common.print_notes(take(found, config, write=out is None)[1])
-    with lock_outputs([plan]), common.view_session(view, config, "refine") as shown:
+    with lock_outputs([plan]), watched(view, record, config, "refine") as shown:
         _execute(ctx, config, plan, invocation, view=shown)
 
 
