@@ -415,3 +415,21 @@ def test_record_takes_one_search(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert (
         not (tmp_path / "all.mcap").exists() and not (tmp_path / "gaits" / "forward.yaml").exists()
     )
+
+
+def test_without_the_extra_export_and_record_are_one_line_naming_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    log = trace_log(tmp_path / "t.csv")
+    monkeypatch.setitem(sys.modules, "rosbags", None)  # as if not installed
+    one_line_error(
+        run("export", str(log), "--format", "rosbag2"),
+        r"export needs rosbags: install the 'export' extra \(pip install -e '\.\[export\]'\)",
+    )
+    monkeypatch.setitem(sys.modules, "mcap", None)
+    one_line_error(run("export", str(log)), r"export needs mcap: install the 'export' extra")
+    monkeypatch.chdir(tmp_path)
+    one_line_error(
+        run("search", "--reward", "forward", "--record", "r.mcap"), r"needs mcap.*'export' extra"
+    )
+    assert not (tmp_path / "t.mcap").exists() and not (tmp_path / "r.mcap").exists()
