@@ -433,3 +433,17 @@ def test_without_the_extra_export_and_record_are_one_line_naming_it(
         run("search", "--reward", "forward", "--record", "r.mcap"), r"needs mcap.*'export' extra"
     )
     assert not (tmp_path / "t.mcap").exists() and not (tmp_path / "r.mcap").exists()
+
+
+def test_a_track_csv_exports_its_poses(tmp_path: Path) -> None:
+    log = tmp_path / "track.csv"
+    log.write_text(
+        "frame,t,x,y,theta,quality\n0,0.000,0.45,0.0,0.0,0.99\n3,0.200,0.46,0.01,0.1,0.98\n"
+    )
+    export(str(log))
+    items = read_mcap(tmp_path / "track.mcap")
+    assert Counter(c.topic for _, c, _ in items) == {POSE: 2, TF: 2}
+    assert [m.data for _, _, m in on(items, POSE)] == [
+        pose_bytes(0.45, 0.0, 0.0, 0.0),
+        pose_bytes(0.46, 0.01, 0.1, 0.2),
+    ]
