@@ -397,8 +397,8 @@ def test_a_recording_killed_with_sigkill_opens_with_everything_up_to_the_kill(
     assert all(b"\xff\xd8\xff" in m.data for _, _, m in frames)  # a JPEG inside
     pose_times = {m.log_time for _, _, m in on(items, POSE)}
     assert {m.log_time for _, _, m in frames} <= pose_times
-    with open(tmp_path / "run.mcap", "rb") as handle, pytest.raises(McapError):
-        make_reader(handle).get_summary()  # no summary: it was killed before the end
+    # Killed before the end: no footer (a finished file ends with the magic after it).
+    assert not (tmp_path / "run.mcap").read_bytes().endswith(b"\x89MCAP0\r\n")
     assert read_log(tmp_path / "run.jsonl").evaluations  # the search log survives too
 
 
