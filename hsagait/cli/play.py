@@ -11,6 +11,7 @@ from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
+from hsagait.cli.record import RECORD_OPTION, record_session, recorded
 from hsagait.errors import GaitError, check_whole
 from hsagait.fileio import check_writable
 from hsagait.gait import check_step_delay, load_gait
@@ -66,6 +67,7 @@ def play(
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
     ignore_online: bool = common.IGNORE_ONLINE_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> None:
     """Play a gait on the robot and print its measured velocity (added to the gait's online
     estimate). Near a cage wall the simulator pauses and carries the robot back to the
@@ -80,7 +82,7 @@ def play(
         delay, "{step_delay}" if step_delay is not None else f"{found.path}: step_delay"
     )
     unwritable = None if ignore_online else _unwritable(found)
-    record = not ignore_online and unwritable is None
+    store = not ignore_online and unwritable is None
     if unwritable is not None:
         common.err_console.print(
             f"warning: {unwritable}: playing {gait.name} all the same; this run's online data "
@@ -91,12 +93,13 @@ def play(
         )
     with (
         common.view_session(view, config, "play") as shown,
+        record_session(record, config) as recording,
         common.open_rig(ctx, config) as base,
     ):
         # The run goes into the gait's online estimate: a shipped gait's into its copy.
-        gait_file, lines = take(found, config, write=record)
+        gait_file, lines = take(found, config, write=store)
         common.print_notes(lines)
-        rig = common.viewed(base, shown)
+        rig = recorded(common.viewed(base, shown), recording)
         motion = cycles * len(gait.steps) * delay
         common.err_console.print(
             f"playing {gait.name}: {cycles} cycles, {motion:g} s of motion on {rig.label} "
@@ -117,7 +120,7 @@ def play(
         common.err_console.print(
             f"online data of this run not stored: {unwritable}", markup=False, soft_wrap=True
         )
-    if record:
+    if store:
         recorder = Recorder(config)
         for run, fresh in zip(played.runs, played.fresh, strict=True):
             recorder.add(gait_file, gait, run.per_cycle, run.cycles, fresh=fresh)
@@ -135,7 +138,7 @@ def play(
     if played.cut:
         common.err_console.print(
             f"{played.cut} cycle(s) played into the cage wall's margin were not measured"
-            + (" (nor added to the online estimate)" if record else ""),
+            + (" (nor added to the online estimate)" if store else ""),
             markup=False,
             soft_wrap=True,
         )

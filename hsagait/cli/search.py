@@ -14,6 +14,7 @@ from pathlib import Path
 import typer
 
 from hsagait.cli import common
+from hsagait.cli.record import RECORD_OPTION, active, observed, recorded, watched
 from hsagait.cli.search_options import (
     BUDGET_OPTION,
     COEF_OPTION,
@@ -81,10 +82,10 @@ def _execute(
             SearchProgress(plan.reward.name, plan.total, progress_parts(plan)) as progress,
         ):
             outcome = run_search(
-                common.viewed(rig, view),
+                recorded(common.viewed(rig, view), active()),
                 plan,
                 resume=resume_log,
-                observer=progress.observer(view),
+                observer=observed(progress.observer(view), active()),
                 prompt=progress.prompt,
                 on_log=own.opened,
             )
@@ -185,6 +186,7 @@ def search_cmd(
     seed: int | None = common.SEED_OPTION,
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> None:
     """Teach the robot a gait: the model search by default, Algorithm 1 with --method paper
     (196 evaluations of robot time per round)."""
@@ -205,7 +207,7 @@ def search_cmd(
             hint=None if hint is None else locate(hint, config).path,
             use_hint=not no_hint,
         )
-        with common.view_session(view, config, "search") as shown:
+        with watched(view, record, config, "search", searches=len(plans)) as shown:
             _run_plans(ctx, config, plans, invocation, shown)
         return
     resumed = resume_plan(
@@ -233,7 +235,7 @@ def search_cmd(
     )
     with (
         lock_outputs([resumed.plan]),
-        common.view_session(view, resumed.config, "search") as shown,
+        watched(view, record, resumed.config, "search") as shown,
     ):
         _execute(ctx, resumed.config, resumed.plan, invocation, resume_log=logged, view=shown)
 
@@ -264,6 +266,7 @@ def refine_cmd(
     seed: int | None = common.SEED_OPTION,
     realtime: bool | None = common.REALTIME_OPTION,
     view: str | None = common.VIEW_OPTION,
+    record: Path | None = RECORD_OPTION,
 ) -> None:
     """Refine a searched gait: search again from it (the model by default; --method paper:
     Algorithm 1, --rounds rounds chained)."""
@@ -285,7 +288,7 @@ def refine_cmd(
         replace=replace,
     )
     common.print_notes(take(found, config, write=out is None)[1])
-    with lock_outputs([plan]), common.view_session(view, config, "refine") as shown:
+    with lock_outputs([plan]), watched(view, record, config, "refine") as shown:
         _execute(ctx, config, plan, invocation, view=shown)
 
 
