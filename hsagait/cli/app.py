@@ -15,6 +15,7 @@ from typer.exceptions import Abort, TyperException
 
 from hsagait import __version__
 from hsagait.cli import common
+from hsagait.config import find_user_config, read_config_file
 from hsagait.errors import HsagaitError
 
 
@@ -163,6 +164,13 @@ def root(
 ) -> None:
     st = common.state(ctx)
     st.config_path = config
+    # A config that cannot be read is refused by every command, also by one that never reads
+    # it (`calibrate board`): a --config naming no file, or a broken ./hsagait.yaml, is not
+    # silently ignored. (Only the file's YAML is read here: the fields are checked by the
+    # commands that load the config.)
+    user = find_user_config(config)
+    if user is not None:
+        read_config_file(user)
     st.verbose = verbose
     logging.basicConfig(level=logging.INFO if verbose else logging.WARNING, format="%(message)s")
 
