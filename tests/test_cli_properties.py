@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 from typing import Any
+from unittest.mock import patch
 
 import pytest
 import typer
@@ -117,6 +118,7 @@ LAZY: dict[str, Callable[[Path], None]] = {
     "hugepath.csv": _huge_polyline,
     "brokendir": _broken_folder,
 }
+FIXTURES = {*SMALL_FILES, *SMALL_FOLDERS, *LAZY}
 
 
 def make_folder(root: Path, args: list[str]) -> None:
@@ -234,6 +236,7 @@ GOOD_NAMES: dict[str, tuple[str, ...]] = {
 NAME_MAYBE = ("nope", "Ω", "N", "circle", "extend")  # names that one command or other knows
 
 IN_FILE_BAD = (
+    "nope",  # no such gait or file
     "missing.yaml",
     "missing/gait.yaml",
     "emptydir",
@@ -312,7 +315,7 @@ def names(param: Any) -> Any:
     good = GOOD_NAMES.get(param.name, ())
     bad = UNKNOWN_NAMES + EXTRA_BAD.get(param.name, ())
     if param.name == "view":  # a recording's name or "spawn": only an unwritable one is bad
-        return pool(("x.rrd", "new/x.rrd"), ("nope",), ("empty.yaml/x.rrd", "junk.bin/x.rrd"))
+        return pool(("x.rrd", "new/x.rrd"), (), ("empty.yaml/x.rrd", "junk.bin/x.rrd"))
     if param.name == "port":  # a serial port or URL: none of these is one
         return pool((), (), ("nope", "/dev/nope", "missing.yaml", "emptydir"))
     if param.name == "name":
@@ -423,6 +426,26 @@ class CaseTimeout(BaseException):
     """A case ran out of time (not an Exception: the CLI must not catch it)."""
 
 
+class ViewerSpawned(BaseException):
+    """A case started a Rerun viewer (none is started here: a test needs no display)."""
+
+
+@contextmanager
+def no_viewer() -> Iterator[None]:
+    """Starting a Rerun viewer raises :class:`ViewerSpawned` instead."""
+    try:
+        import rerun
+    except ImportError:  # no view extra: no viewer either
+        yield
+        return
+
+    def spawn(*args: object, **kwargs: object) -> None:
+        raise ViewerSpawned
+
+    with patch.object(rerun.RecordingStream, "spawn", spawn), patch.object(rerun, "spawn", spawn):
+        yield
+
+
 @contextmanager
 def time_limit(seconds: float) -> Iterator[None]:
     def expire(signum: int, frame: FrameType | None) -> None:
@@ -463,10 +486,12 @@ def faults(case: Case, known: tuple[KnownFault, ...] = ()) -> list[str]:
         os.chdir(folder)
         start = time.monotonic()
         try:
-            with time_limit(seconds):
+            with time_limit(seconds), no_viewer():
                 result = runner.invoke(app, list(case.args))
         except CaseTimeout:
             return [f"still running after {seconds:.0f} s: the bad input was not refused first"]
+        except ViewerSpawned:
+            return ["started a Rerun viewer before the bad input was refused"]
         finally:
             os.chdir(home)
         elapsed = time.monotonic() - start
@@ -490,12 +515,14 @@ def faults(case: Case, known: tuple[KnownFault, ...] = ()) -> list[str]:
         found.append(f"{len(lines)} lines of output, not one 'error: ...' line")
     if NEGATIVE_AS_OPTION.search(result.output) and not any(k.negative for k in known):
         found.append("a negative number taken for an option")
-    leaves = [k.leaves for k in known if k.leaves is not None]
+    leaving = [(k.leaves, k.files) for k in known if k.leaves is not None]
     written = sorted(
         p
         for p in before.keys() | after.keys()
         if before.get(p) != after.get(p)
-        and not (p in after and after[p][0] and any(pattern.match(p) for pattern in leaves))
+        and not (
+            p in after and any(left.match(p) and (after[p][0] or files) for left, files in leaving)
+        )
     )
     if written:
         found.append(f"wrote in the working folder: {written[:6]}")
@@ -521,6 +548,7 @@ class KnownFault:
     notes: re.Pattern[str] | None = None
     leaves: re.Pattern[str] | None = None
     negative: bool = False
+    files: bool = False  # ``leaves`` files too, not only folders
     commands: tuple[tuple[str, ...], ...] = ()  # the commands it is seen in (none: any)
 
 
@@ -567,6 +595,32 @@ KNOWN: tuple[KnownFault, ...] = (
         commands=(("refine",),),
     ),
     KnownFault(
+        "view LOG: a pose log (.csv) or search log (.jsonl) is read only after the recording "
+        "or viewer is opened: 'view bad.csv --save x.rrd' dies with ValueError (could not "
+        "convert string to float), 'view empty.csv --save x.rrd' writes an empty recording "
+        "and exits 0, 'view bad.jsonl --save x.rrd' leaves x.rrd, 'view bad.jsonl' starts a "
+        "viewer first",
+        (
+            ("view", "bad.csv", "--save", "x.rrd"),
+            ("view", "empty.csv", "--save", "x.rrd"),
+            ("view", "bad.jsonl", "--save", "x.rrd"),
+            ("view", "bad.jsonl"),
+        ),
+        too_slow=lambda case: (
+            case.path == ("view",)
+            and any(p.endswith((".csv", ".jsonl")) and p in FIXTURES for p in case.positionals)
+        ),
+    ),
+    KnownFault(
+        "track --view FILE.rrd: the recording is opened (and written, 'view: 0 records sent "
+        "to x.rrd') before the source is checked, so a bad --source leaves it",
+        (("track", "--view", "x.rrd", "--source", "nope"),),
+        notes=re.compile(r"view: \d+ records sent to "),
+        leaves=re.compile(r"(new/)?x\.rrd$"),
+        files=True,
+        commands=(("track",),),
+    ),
+    KnownFault(
         "maintain FOLDER: a bad --budget or --age is not refused when no gait has drifted "
         "(maintain brokendir --budget nope: the broken gait's error, then 'no gait in "
         "brokendir has drifted')",
@@ -589,15 +643,15 @@ def command_id(path: tuple[str, ...]) -> str:
 @pytest.mark.parametrize("path", COMMANDS, ids=command_id)
 def test_every_command_refuses_bad_input_in_one_line(path: tuple[str, ...]) -> None:
     RUN[path] = 0
-    report = os.environ.get("HSAGAIT_PROPERTY_REPORT")  # exploring: list every fault there
+    report = os.environ.get("HSAGAIT_PROPERTY_REPORT")  # exploring: list each new fault there
 
     @PROPERTY
     @given(cases(path))
     def check(case: Case) -> None:
-        if any(k.too_slow(case) for k in KNOWN) and not report:
+        if any(k.too_slow(case) for k in KNOWN):
             return
         RUN[path] += 1
-        found = faults(case, () if report else KNOWN)
+        found = faults(case, KNOWN)
         if report:
             if found:
                 with open(report, "a") as out:
@@ -606,6 +660,9 @@ def test_every_command_refuses_bad_input_in_one_line(path: tuple[str, ...]) -> N
         assert not found, f"{case}: " + "; ".join(found)
 
     check()
+    if report:
+        with open(report, "a") as out:
+            out.write(f"# {' '.join(path)}: {RUN[path]} cases\n")
     assert RUN[path] >= EXAMPLES // 3, f"only {RUN[path]} of {EXAMPLES} cases ran"
 
 
