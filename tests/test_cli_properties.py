@@ -10,7 +10,10 @@ error), one line ``error: ...`` and nothing else on the terminal, no traceback, 
 written in the working folder, a negative number never taken for an option, and within
 :data:`CASE_SECONDS` (a bad input is refused before the robot moves).
 
-Hypothesis runs derandomized, without shrinking, :data:`EXAMPLES` cases a command.
+No case starts a Rerun viewer (:func:`no_viewer`). Faults found and left to other changes are
+listed in :data:`KNOWN`, each with strict-xfail examples. Hypothesis runs derandomized,
+without shrinking, :data:`EXAMPLES` cases a command (``HSAGAIT_PROPERTY_EXAMPLES`` for more;
+``HSAGAIT_PROPERTY_REPORT=FILE`` lists the failing cases there instead of failing).
 """
 
 from __future__ import annotations
