@@ -557,22 +557,6 @@ class KnownFault:
 
 KNOWN: tuple[KnownFault, ...] = (
     KnownFault(
-        "issue 33 item 5: a negative number given as an argument is read as an option "
-        "(goto, servo set, servo jog: 'error: No such option: -0')",
-        (
-            ("goto", "0.45", "-0.1", "--robot", "nope"),
-            ("servo", "set", "0", "-0.5", "--port", "nope"),
-            ("servo", "jog", "-1", "--port", "nope"),
-        ),
-        negative=True,
-    ),
-    KnownFault(
-        "issue 33 item 9: a huge (5 MB) file is parsed for tens of seconds before it is "
-        "refused (a gait file, the config, a trace's path)",
-        (("play", "huge.yaml"), ("--config", "huge.yaml", "ports")),
-        too_slow=lambda case: "huge" in " ".join(case.args),
-    ),
-    KnownFault(
         "trace, goto: the note '<folder> lacks all: using the shipped library's' is printed "
         "before a later check refuses a bad input (two lines, not one)",
         (("trace", "letter", "N", "--plot", "emptydir"), ("goto", "0.45", "0.1", "--plot", "x")),
