@@ -124,7 +124,7 @@ adapt:                # online gait velocities, learned from every run (docs/ada
   min_cycles: 10      # steady cycles an online estimate needs before commands use it
   drift_sigmas: 3.0   # drift: the online mean this many deviations outside the measured band,
   drift_relative: 0.25  # or the gait's own axis changed by this fraction of its measured value
-  drift_context: 0.05   # in use (after other gaits, anywhere on the table) a gait differs from
+  drift_context: 0.03   # in use (after other gaits, anywhere on the table) a gait differs from
                         # its clean measurement by about this fraction of its motion: in the band
   damage:               # a gait changed suddenly within one command (damage, not wear):
     sigmas: 4.0         #   its cycles this many combined deviations off the estimate before
