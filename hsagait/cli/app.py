@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -36,7 +37,8 @@ def bare_view_flag(args: list[str]) -> list[str]:
 
 
 class _Group(TyperGroup):
-    """Every :class:`HsagaitError` becomes one line on stderr and exit 1; Ctrl-C exits 130."""
+    """Every :class:`HsagaitError` becomes one line on stderr and exit 1; Ctrl-C exits 130 and
+    SIGTERM 143 (:func:`report_interrupted`, the one place that maps them)."""
 
     def invoke(self, ctx: Any) -> Any:
         try:
@@ -46,13 +48,9 @@ class _Group(TyperGroup):
                 f"error: {common.message(exc, ctx)}", markup=False, soft_wrap=True
             )
             raise typer.Exit(1) from None
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             # Commands park the robot in their own `finally`; this only reports it.
-            word, code = common.interrupted()
-            common.err_console.print(
-                f"{word}: stopped, robot left safe", markup=False, soft_wrap=True
-            )
-            raise typer.Exit(code) from None
+            raise typer.Exit(report_interrupted(exc)) from None
 
     def main(
         self,
@@ -65,6 +63,7 @@ class _Group(TyperGroup):
 
         The global options may also follow the command (``hsagait track --config F``): they
         are moved in front of it before parsing."""
+        common.reset_interrupt()
         try:
             argv = hoist_global_options(list(sys.argv[1:] if args is None else args))
         except ValueError as exc:
@@ -85,11 +84,19 @@ class _Group(TyperGroup):
             message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
             common.err_console.print(f"error: {message}{hint}", markup=False, soft_wrap=True)
             sys.exit(getattr(exc, "exit_code", 2))
-        except Abort:
-            word, code = common.interrupted()
-            common.err_console.print(f"{word}: stopped, robot left safe", soft_wrap=True)
-            sys.exit(code)
+        except Abort:  # click's own word for a KeyboardInterrupt outside a command
+            sys.exit(report_interrupted(None))
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def report_interrupted(exc: BaseException | None) -> int:
+    """Say how a command stopped by Ctrl-C or SIGTERM ended, after its clean-up, in one line:
+    the command's own (``common.Interrupted(line)``) or "robot left safe"; return the exit
+    code (130, or 143 for SIGTERM)."""
+    word, code = common.interrupted()
+    said = str(exc) if isinstance(exc, common.Interrupted) else "stopped, robot left safe"
+    common.err_console.print(f"{word}: {said}", markup=False, soft_wrap=True)
+    return code
 
 
 # Global options that may be given after the command too, and whether each takes a value.
@@ -211,16 +218,35 @@ common.set_root(lambda: typer.main.get_command(app))
 
 
 def _terminate(signum: int, frame: object) -> None:
-    # SIGTERM (a closed terminal, `kill`) unwinds like Ctrl-C, so every `finally` that parks
-    # the servos and closes the search log runs; the firmware watchdog covers `kill -9`.
-    common.note_terminated()
-    raise KeyboardInterrupt
+    """SIGINT and SIGTERM (a closed terminal, `kill`): the first unwinds the command like
+    Ctrl-C, so every `finally` that parks the servos, joins a camera thread and closes the
+    search log runs (the firmware watchdog covers `kill -9`). A second one while it cleans up
+    is not raised (an exception there would cut the clean-up short, and leave threads in
+    native code at exit); a third ends the process at once."""
+    count = common.note_signal(signum == signal.SIGTERM)
+    if count == 1:
+        raise KeyboardInterrupt
+    if count == 2:
+        os.write(2, b"still stopping (parking, closing files); once more to quit at once\n")
+        return
+    _, code = common.interrupted()
+    os._exit(code)
+
+
+def install_signal_handlers() -> None:
+    """SIGINT and SIGTERM go to :func:`_terminate`; SIGINT also when the command was started
+    from a job that ignores it (a shell's `cmd &` without job control passes SIG_IGN on): a
+    search or a trace must stop, park the servos and keep its log whoever asks."""
+    signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGINT, _terminate)
 
 
 def main() -> None:
-    signal.signal(signal.SIGTERM, _terminate)
-    # SIGINT (Ctrl-C, `kill -INT`) always interrupts, also when the command was started from
-    # a job that ignores it (a shell's `cmd &` without job control passes SIG_IGN on):
-    # a search or a trace must stop, park the servos and keep its log whoever asks.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    app()
+    install_signal_handlers()
+    try:
+        app()
+    finally:
+        # The command is over and has said how: a signal now (a second Ctrl-C) must not
+        # kill the exiting interpreter, which puts the default handlers back for its end.
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -108,27 +108,57 @@ def message(exc: HsagaitError, ctx: click.Context | None = None) -> str:
 
 
 # How a run that was stopped from outside ends, the same for every command: Ctrl-C exits 130
-# "interrupted", SIGTERM (a closed terminal, `kill`) exits 143 "interrupted by SIGTERM".
+# "interrupted", SIGTERM (a closed terminal, `kill`) exits 143 "interrupted by SIGTERM"
+# (hsagait.cli.app's signal handler and exit_interrupted).
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
-_STOPPED_BY = {"signal": ""}  # set by the SIGTERM handler (hsagait.cli.app)
+
+
+@dataclass
+class _Stop:
+    """The stop signals since the command began (set by hsagait.cli.app's handler)."""
+
+    signal: str = ""  # "SIGTERM" when the first one was
+    count: int = 0
+
+
+_STOPPED_BY = _Stop()
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM, re-raised by a command after its clean-up with the line that says
+    how it stopped (instead of "stopped, robot left safe"); still a KeyboardInterrupt."""
+
+    def __init__(self, line: str) -> None:
+        super().__init__(line)
+
+
+def note_signal(terminated: bool) -> int:
+    """Count a stop signal (SIGTERM if ``terminated``); the first one decides the exit code.
+    Returns how many have come since the command began."""
+    _STOPPED_BY.count += 1
+    if _STOPPED_BY.count == 1 and terminated:
+        _STOPPED_BY.signal = "SIGTERM"
+    return _STOPPED_BY.count
 
 
 def note_terminated() -> None:
     """Record that the interrupt being raised came from SIGTERM."""
-    _STOPPED_BY["signal"] = "SIGTERM"
+    _STOPPED_BY.signal = "SIGTERM"
 
 
 def interrupted() -> tuple[str, int]:
     """The word for the interrupt under way and its exit code: ('interrupted', 130) for
     Ctrl-C, ('interrupted by SIGTERM', 143) for SIGTERM."""
-    if _STOPPED_BY["signal"]:
-        return f"interrupted by {_STOPPED_BY['signal']}", EXIT_TERMINATED
+    if _STOPPED_BY.signal:
+        return f"interrupted by {_STOPPED_BY.signal}", EXIT_TERMINATED
     return "interrupted", EXIT_INTERRUPTED
 
 
 def reset_interrupt() -> None:
-    _STOPPED_BY["signal"] = ""
+    """Forget earlier stop signals (each command starts afresh)."""
+    _STOPPED_BY.signal = ""
+    _STOPPED_BY.count = 0
 
 
 def note_created(folder: Path | None) -> None:

@@ -89,8 +89,8 @@ def hold(bus: Any, seconds: float) -> None:
                 return
             time.sleep(min(left, KEEPALIVE_S))
             bus.status()
-    except KeyboardInterrupt:
-        common.console.print("interrupted")
+    except KeyboardInterrupt:  # the caller parks the servos; exit 130 / 143 (hsagait.cli.app)
+        raise common.Interrupted("hold ended early") from None
 
 
 def _warn_clamped(bus: Any) -> None:
@@ -303,7 +303,7 @@ def read_key() -> str:
         if sys.stdin is not None and sys.stdin.isatty():
             return typer.getchar()
         return sys.stdin.read(1) if sys.stdin is not None else ""
-    except (KeyboardInterrupt, EOFError):
+    except EOFError:  # Ctrl-C is raised on: the jog's `with` blocks park the servo, exit 130
         return "q"
 
 

@@ -169,6 +169,7 @@ def track(
     live_view = common.console.is_terminal
     printed_at = -math.inf  # frame time of the last pose line (not a terminal)
     video = _VideoOut(annotate_to, config.camera.fps) if annotate_to is not None else None
+    interrupted = False
     try:
         with ExitStack() as stack:
             shown = stack.enter_context(common.view_session(view, config, "track"))
@@ -234,6 +235,7 @@ def track(
     except KeyboardInterrupt:  # the way to end a live view: the summary and files follow
         _, code = common.interrupted()
         ended = "stopped (SIGTERM)" if code == common.EXIT_TERMINATED else "stopped (Ctrl-C)"
+        interrupted = True
     except BaseException:
         if video is not None:
             video.abandon()
@@ -257,6 +259,8 @@ def track(
         common.console.print(f"wrote {csv}")
     if video is not None and count:
         common.console.print(f"wrote {annotate_to}")
+    if interrupted:  # exit 130 / 143 as every command (hsagait.cli.app)
+        raise common.Interrupted("tracking stopped, camera closed")
 
 
 def register(app: typer.Typer) -> None:

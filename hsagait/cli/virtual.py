@@ -114,6 +114,7 @@ def virtual(
         on_event=events.show,
         board=board,
     )
+    interrupted = False
     with robot:
         _print_robot(robot, config.sim.seed, wiring, faults)
         _print_config(robot, base, write_config)
@@ -122,12 +123,15 @@ def virtual(
         try:
             _serve(robot, duration)
         except KeyboardInterrupt:
+            interrupted = True
             _say("stopping")
         status = robot.status_text()
     _say(f"stopped: {status}")
     _say(f"servo logs kept: {', '.join(str(p) for p in robot.logs)}")
     if robot.error is not None:
         raise robot.error
+    if interrupted:  # exit 130 / 143 as every command (hsagait.cli.app)
+        raise common.Interrupted("virtual robot stopped, its serial port and camera closed")
 
 
 def _say(line: str) -> None:

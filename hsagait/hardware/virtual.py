@@ -9,13 +9,16 @@ hsagait/).
 
 from __future__ import annotations
 
+import ctypes
 import os
 import select
 import shutil
 import signal
 import subprocess
+import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -62,6 +65,39 @@ def build_virtual_device(
     return binary
 
 
+PR_SET_PDEATHSIG = 1  # prctl(2): the signal a child gets when the thread that made it ends
+_SPAWNER = ThreadPoolExecutor(max_workers=1, thread_name_prefix="hsagait-spawn")
+
+
+def _tie_to(parent: int) -> Callable[[], None] | None:
+    """The ``preexec_fn`` that makes a child die with this process (Linux: SIGTERM when the
+    parent dies, ``kill -9`` included); None elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return None
+    libc = ctypes.CDLL(None, use_errno=True)  # loaded before the fork, only called after it
+
+    def tie() -> None:
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+        if os.getppid() != parent:  # the parent died before the tie was made
+            os._exit(1)
+
+    return tie
+
+
+def spawn_tied(args: Sequence[str], **popen: object) -> subprocess.Popen[bytes]:
+    """``subprocess.Popen(args, **popen)`` for a child that must not outlive this process.
+
+    The kernel ties a child to the *thread* that forked it, so every child is forked by one
+    thread that lives as long as the process (an unplug fault re-plugs the board from a
+    short-lived thread: its device must not die with that thread)."""
+    tie = _tie_to(os.getpid())
+
+    def start() -> subprocess.Popen[bytes]:
+        return subprocess.Popen(list(args), preexec_fn=tie, **popen)  # type: ignore[call-overload]
+
+    return _SPAWNER.submit(start).result()
+
+
 @dataclass(frozen=True)
 class Outputs:
     """One ``out`` line of the device log: time (ms) and each channel's pulse (µs) or None."""
@@ -101,7 +137,7 @@ class VirtualDevice:
 
     def start(self, timeout: float = 5.0) -> VirtualDevice:
         env = dict(os.environ, ASAN_OPTIONS="detect_leaks=0:abort_on_error=0")
-        self.process = subprocess.Popen(
+        self.process = spawn_tied(
             [str(self.binary), *self.args],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE,

@@ -227,7 +227,11 @@ class CameraSource:
         except BaseException:
             self._cap.release()
             raise
-        self._thread = threading.Thread(target=self._grab_loop, name=self.name, daemon=True)
+        # Not a daemon: a daemon thread still inside OpenCV's read when the interpreter exits is
+        # ended by a forced unwind that OpenCV's catch-all swallows, and the process aborts
+        # ("FATAL: exception not rethrown", exit 134). This one ends with the main thread and
+        # releases the capture itself, and the interpreter waits for it before exiting.
+        self._thread = threading.Thread(target=self._grab_loop, name=self.name)
         self._thread.start()
 
     def _check_mode(self, what: str) -> None:
@@ -257,10 +261,17 @@ class CameraSource:
             )
 
     def _grab_loop(self) -> None:
-        while self._running:
+        try:
+            self._grab_frames()
+        finally:
+            self._cap.release()  # in the thread that reads: never while a read is under way
+
+    def _grab_frames(self) -> None:
+        main = threading.main_thread()
+        while self._running and main.is_alive():
             ok, image = self._cap.read()
             stamp = self.clock()
-            if not self._running:
+            if not self._running or not main.is_alive():
                 break
             if not ok or image is None:
                 with self._lock:
@@ -306,11 +317,10 @@ class CameraSource:
         )
 
     def close(self) -> None:
-        if not self._running:
-            return
+        """Stop the grab thread and wait for it to release the camera (one read: a frame
+        period, or the stream's read timeout at most)."""
         self._running = False
-        self._thread.join(timeout=2.0)
-        self._cap.release()
+        self._thread.join()
 
 
 class _Numbered(Protocol):

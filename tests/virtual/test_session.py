@@ -120,10 +120,11 @@ def test_hsagait_virtual_prints_where_it_is_writes_its_config_and_stops_on_ctrl_
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
-    assert proc.returncode == 0, err
+    assert proc.returncode == 130, err  # Ctrl-C exits 130 from every command (issue 33)
     assert "cable in;" in out and "stopping" in out and "servo logs kept: " in out, out
     assert "A: off off off off (off)" in out
-    assert not link.exists() and err == "", err
+    assert not link.exists(), err
+    assert err == "interrupted: virtual robot stopped, its serial port and camera closed\n", err
 
 
 @pytest.mark.slow
