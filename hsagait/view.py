@@ -3,7 +3,10 @@
 A :class:`View` streams what a run does — camera frames and detected tags, the robot's pose
 and trail on the table with the cage, the target path and where corrections ran, each
 search evaluation's reward with the best so far, the servo states, the gaits' velocities —
-to a spawned Rerun viewer or to an ``.rrd`` recording.
+to a spawned Rerun viewer, a viewer (or relay) already listening at a ``rerun+http://`` URL,
+or an ``.rrd`` recording. A viewer's gRPC port is checked before connecting, within
+:data:`REACH_TIMEOUT` seconds: no viewer reached is a one-line :class:`ViewError` saying how
+to save the recording instead, never a gRPC error later in the run (:func:`open_viewer`).
 
 The view never slows the run it shows: the run only puts small records on a bounded queue
 (``put_nowait``; when the queue is full the record is dropped and counted), a worker thread
@@ -17,8 +20,15 @@ rig (its robot and pose source log what passes through them), the callers add th
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import os
 import queue
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
 import threading
 import time
 from collections import deque
@@ -27,6 +37,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING
+from urllib.parse import urlsplit
 
 import numpy as np
 
@@ -43,9 +54,20 @@ if TYPE_CHECKING:
     from hsagait.search.log import SearchLog
     from hsagait.tracking.tracker import FrameResult
 
-SPAWN = "spawn"  # the view target that starts a viewer (anything else is an .rrd file)
+SPAWN = "spawn"  # the view target that starts a viewer (or uses one running here)
 RRD_SUFFIX = ".rrd"
+URL_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")  # a viewer or relay to connect to
 EXTRA = "view"  # the pyproject extra that installs rerun-sdk
+VIEWER_HOST = "127.0.0.1"  # where a spawned viewer listens
+VIEWER_PORT = 9876  # Rerun's default gRPC port
+REACH_TIMEOUT = 2.0  # s to reach a viewer's gRPC port (or for a spawned one to listen)
+SPAWN_SETTLE = 0.5  # s a spawned viewer must live (one without a window dies in that time)
+SAVE_HINT = (
+    "save the recording instead with {view} FILE.rrd (open it later with `rerun FILE.rrd`), "
+    "or serve it for a remote viewer: `rerun --serve-relay --bind 0.0.0.0` here, "
+    "{view} rerun+http://127.0.0.1:9876/proxy, and `rerun --connect "
+    "rerun+http://THIS-HOST:9876/proxy` on the machine with the display"
+)
 
 # Timelines (docs/view.md).
 RIG_TIME = "rig_time"  # s on the rig's clock: simulated seconds, or wall seconds on hardware
@@ -68,8 +90,17 @@ class ViewSettings:
     trail: int = 2000  # poses kept in the drawn trail
 
 
+def check_rerun() -> None:
+    """Refuse at once, before the slow import, when rerun-sdk is not installed."""
+    if importlib.util.find_spec("rerun") is None:
+        rerun_module()
+
+
 def rerun_module() -> ModuleType:
-    """The rerun package, or a one-line error naming the extra that installs it."""
+    """The rerun package, or a one-line error naming the extra that installs it. The SDK's
+    own log lines are off (RUST_LOG, unless set): a viewer lost mid-run is reported once,
+    by :class:`View`'s closing line, not on every record."""
+    os.environ.setdefault("RUST_LOG", "off")
     try:
         import rerun
     except ImportError:
@@ -80,19 +111,128 @@ def rerun_module() -> ModuleType:
     return rerun
 
 
+def is_url(target: str) -> bool:
+    """Whether ``target`` names a running viewer or relay (``rerun+http://HOST:PORT/proxy``)."""
+    return target.lower().startswith(URL_SCHEMES)
+
+
+def _address(url: str) -> tuple[str, int]:
+    """The host and gRPC port of a viewer URL (Rerun's default port when none is given)."""
+    parts = urlsplit(url)
+    try:
+        port = parts.port
+    except ValueError:
+        port = -1
+    if not parts.hostname or port == -1:
+        raise ViewError(
+            f"{{view}} {url}: not a viewer address; expected rerun+http://HOST:PORT/proxy",
+            fields=("view",),
+        )
+    return parts.hostname, port or VIEWER_PORT
+
+
 def check_target(target: str) -> None:
-    """Refuse a view target that is neither 'spawn' nor an .rrd file that can be written."""
+    """Refuse a view target that is neither 'spawn', a viewer URL nor an .rrd file that can
+    be written."""
     if target == SPAWN:
+        return
+    if is_url(target):
+        _address(target)
         return
     path = Path(target)
     if path.suffix.lower() != RRD_SUFFIX:
         raise ViewError(
             f"{{view}} {target}: a recording must end in {RRD_SUFFIX} (or give no file to "
-            "spawn a viewer)",
+            "spawn a viewer, or a viewer's rerun+http:// address)",
             fields=("view",),
         )
     # Not a folder, in a writable folder (a missing one is made): checked before the run.
     check_output_path(path, f"{{view}} {target}", ViewError, fields=("view",), history=False)
+
+
+def reachable(host: str, port: int, timeout: float) -> bool:
+    """Whether something accepts TCP connections on ``host:port`` within ``timeout`` s."""
+    try:
+        with socket.create_connection((host, port), timeout=timeout):
+            return True
+    except OSError:
+        return False
+
+
+def has_display() -> bool:
+    """Whether a viewer window could open here (on Linux: an X11 or Wayland display)."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _no_viewer(reason: str) -> ViewError:
+    return ViewError(
+        f"no Rerun viewer reached ({reason}); " + SAVE_HINT.format(view="{view}"),
+        fields=("view",),
+    )
+
+
+def _viewer_executable() -> str | None:
+    """The Rerun viewer binary rerun-sdk installs (its ``rerun_cli`` package), else on PATH."""
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is not None and spec.origin is not None:
+        binary = Path(spec.origin).parent / ("rerun.exe" if os.name == "nt" else "rerun")
+        if binary.is_file():
+            return str(binary)
+    return shutil.which("rerun")
+
+
+def open_viewer(
+    target: str,
+    *,
+    host: str = VIEWER_HOST,
+    port: int = VIEWER_PORT,
+    timeout: float = REACH_TIMEOUT,
+) -> str:
+    """The gRPC URL of a viewer that listens now, for ``target`` (:data:`SPAWN` or a URL).
+
+    A URL's port must accept a connection within ``timeout``. For SPAWN, a viewer already
+    listening on ``host:port`` is used; else one is started (detached: it outlives the run)
+    and must listen within ``timeout``. No display, a viewer that exits at once or one that
+    does not listen in time is a :class:`ViewError` saying how to save the recording instead.
+    """
+    if is_url(target):
+        where = _address(target)
+        if not reachable(*where, timeout):
+            raise _no_viewer(f"nothing listens at {where[0]}:{where[1]} within {timeout:g} s")
+        return target
+    url = f"rerun+http://{host}:{port}/proxy"
+    if reachable(host, port, min(timeout, 0.25)):
+        return url  # a viewer (or relay) is running here already
+    if not has_display():
+        raise _no_viewer("no display to open one on: DISPLAY and WAYLAND_DISPLAY are unset")
+    executable = _viewer_executable()
+    if executable is None:
+        raise _no_viewer("the `rerun` viewer program was not found")
+    with tempfile.TemporaryFile() as errors:
+        viewer = subprocess.Popen(
+            [executable, "--port", str(port), "--expect-data-soon"],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=errors,
+            start_new_session=True,  # detached: Ctrl-C of the run leaves the window open
+            env=dict(os.environ, RERUN_APP_ONLY="true"),
+        )
+        started = time.monotonic()
+        # The viewer listens before it opens its window: one that cannot dies just after.
+        while not reachable(host, port, 0.1) or time.monotonic() < started + SPAWN_SETTLE:
+            if viewer.poll() is not None:
+                errors.seek(0)
+                said = errors.read().decode(errors="replace").strip().splitlines()
+                last = said[-1].rsplit(": ", 1)[-1] if said else f"exit {viewer.returncode}"
+                raise _no_viewer(f"the viewer exited at once: {last}")
+            if time.monotonic() > started + timeout:
+                viewer.kill()
+                viewer.wait()
+                raise _no_viewer(f"the viewer did not listen on port {port} within {timeout:g} s")
+            time.sleep(0.05)
+    return url
 
 
 class View:
@@ -107,21 +247,27 @@ class View:
         settings: ViewSettings | None = None,
     ) -> None:
         check_target(target)
+        check_rerun()
+        # A viewer is reached (or refused) before the SDK's slow import: within REACH_TIMEOUT.
+        url = open_viewer(target) if target == SPAWN or is_url(target) else None
         rr = rerun_module()
         self.rr = rr
         self.target = target
         self.config = config
         self.settings = settings or ViewSettings()
         self.rec = rr.RecordingStream(application)
+        self.lost: str | None = None  # why the viewer was lost while closing, if it was
         try:
-            if target == SPAWN:
-                self.rec.spawn()
+            if url is not None:
+                self.rec.connect_grpc(url)
             else:
                 self.rec.save(target)
+        except ViewError:
+            raise
         except Exception as exc:  # the SDK raises its own types for a missing viewer or file
             raise ViewError(
                 f"cannot open the view ({type(exc).__name__}: {exc}); "
-                f"save a recording with {{view}} FILE{RRD_SUFFIX} instead",
+                + SAVE_HINT.format(view="{view}"),
                 fields=("view",),
             ) from None
         self.dropped = 0
@@ -330,7 +476,10 @@ class View:
         self._closed = True
         self._queue.put(None)
         self._worker.join(timeout=30.0)
-        self.rec.flush()
+        try:  # a viewer closed during the run must not cost the run its ending
+            self.rec.flush(timeout_sec=REACH_TIMEOUT if self.target != SPAWN else 10.0)
+        except Exception as exc:
+            self.lost = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         if self.target != SPAWN:
             self.rec.disconnect()
 

@@ -21,14 +21,17 @@ from hsagait.errors import HsagaitError
 
 def bare_view_flag(args: list[str]) -> list[str]:
     """``--view`` alone means "spawn a viewer": click options cannot take an optional value,
-    so a ``--view`` not followed by a recording name (``*.rrd``) becomes ``--view=spawn``."""
+    so a ``--view`` not followed by a recording name (``*.rrd``) or a viewer's address
+    (``rerun+http://…``) becomes ``--view=spawn``."""
     out: list[str] = []
     for k, arg in enumerate(args):
         if arg == "--":
             return out + args[k:]
         following = args[k + 1] if k + 1 < len(args) else ""
         if arg == "--view" and not (
-            following.lower().endswith(".rrd") or following == common.SPAWN_VIEW
+            following.lower().endswith(".rrd")
+            or following == common.SPAWN_VIEW
+            or following.lower().startswith(common.VIEW_URL_SCHEMES)
         ):
             out.append(f"--view={common.SPAWN_VIEW}")
         else:

@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from hsagait.view import View
 
 SPAWN_VIEW = "spawn"  # what a bare --view means (hsagait.view.SPAWN)
+VIEW_URL_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")  # hsagait.view.URL_SCHEMES
 
 console = Console(width=int(os.environ.get("HSAGAIT_WIDTH", "0")) or None, highlight=False)
 err_console = Console(stderr=True, highlight=False)
@@ -256,8 +257,8 @@ def workspace_prompt(what: str) -> Prompt:
 
 
 VIEW_HELP = (
-    "Watch live in Rerun: --view spawns a viewer, --view FILE.rrd saves a recording "
-    "(needs the 'view' extra)."
+    "Watch live in Rerun: --view spawns a viewer, --view FILE.rrd saves a recording, "
+    "--view rerun+http://HOST:PORT/proxy streams to a running viewer (needs the 'view' extra)."
 )
 VIEW_OPTION = typer.Option(None, "--view", metavar="[FILE.rrd]", help=VIEW_HELP)
 
@@ -277,8 +278,11 @@ def view_session(view: str | None, config: RobotConfig, what: str) -> Iterator[V
         session.close()
         where = "the viewer" if view == SPAWN_VIEW else view
         dropped = f", {session.dropped} dropped" if session.dropped else ""
+        lost = f"; the viewer was lost ({session.lost})" if session.lost else ""
         err_console.print(
-            f"view: {session.sent} records sent to {where}{dropped}", markup=False, soft_wrap=True
+            f"view: {session.sent} records sent to {where}{dropped}{lost}",
+            markup=False,
+            soft_wrap=True,
         )
 
 

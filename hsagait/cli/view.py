@@ -15,8 +15,13 @@ def view_cmd(
     log: Path = typer.Argument(
         ..., help="Search log (.jsonl), trace pose log or track CSV (.csv)."
     ),
-    save: Path | None = typer.Option(
-        None, "--save", "--view", help="Write a recording (FILE.rrd) instead of spawning a viewer."
+    save: str | None = typer.Option(
+        None,
+        "--save",
+        "--view",
+        metavar="FILE.rrd|URL",
+        help="Write a recording (FILE.rrd), or stream to a running viewer "
+        "(rerun+http://HOST:PORT/proxy), instead of spawning a viewer.",
     ),
 ) -> None:
     """Replay a finished (or interrupted) run into Rerun: rewards, poses, corrections."""
@@ -25,7 +30,7 @@ def view_cmd(
     from hsagait.view import check_target, replay_pose_log, replay_search_log
 
     config = common.resolve_config(ctx)
-    target = str(save) if save is not None else common.SPAWN_VIEW
+    target = save if save is not None else common.SPAWN_VIEW
     check_target(target)
     suffix = log.suffix.lower()
     if suffix not in (".jsonl", ".csv"):
