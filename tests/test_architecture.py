@@ -59,14 +59,17 @@ def test_only_the_factory_compares_rig_kinds():
     assert not found, "\n".join(found)
 
 
-# The host build of the firmware (hsagait/hardware/virtual.py) takes flags of its own.
+# The host build of the firmware (hsagait/hardware/virtual.py) and the Rerun viewer that
+# hsagait/view.py starts, or tells the user to start, take flags of their own.
 FLAG = re.compile(r"(?<![\w-])--[a-z][a-z-]+")
 
 
 def test_only_the_cli_names_command_line_flags():
     found = [
         f"{path.relative_to(REPO)}:{n}: {line.strip()}"
-        for path in _python_files(exclude=("hsagait/cli/", "hsagait/hardware/virtual.py"))
+        for path in _python_files(
+            exclude=("hsagait/cli/", "hsagait/hardware/virtual.py", "hsagait/view.py")
+        )
         for n, line in enumerate(path.read_text().splitlines(), start=1)
         if FLAG.search(line)
     ]
