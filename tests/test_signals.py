@@ -234,3 +234,45 @@ def test_a_tied_child_outlives_the_thread_that_started_it() -> None:
     finally:
         started[0].kill()
         started[0].wait()
+
+
+LEFT_OPEN = """
+import dataclasses, sys, threading, time
+import cv2, numpy as np
+from hsagait.config import load_config
+from hsagait.tracking.frames import CameraSource
+from hsagait.virtual.stream import FrameSlot, MjpegServer
+
+slot = FrameSlot()
+server = MjpegServer(slot, 0)
+jpeg = cv2.imencode(".jpg", np.zeros((72, 128, 3), np.uint8))[1].tobytes()
+
+def publish():
+    while True:
+        slot.publish(jpeg)
+        time.sleep(1 / 30)
+
+threading.Thread(target=publish, daemon=True).start()
+camera = dataclasses.replace(
+    load_config(None).camera, width=128, height=72, fps=30.0, max_frame_age=1.0
+)
+source = CameraSource(camera, device=server.url)
+source.read()
+sys.exit(0)  # not closed: its grab thread is in OpenCV's read as the interpreter exits
+"""
+
+
+def test_a_camera_left_open_at_exit_does_not_abort_the_process() -> None:
+    """The cause of track's "FATAL: exception not rethrown" (exit 134): a camera grab thread
+    still in OpenCV's read when the interpreter exits (a second signal cut close() short).
+    A daemon thread there is ended by a forced unwind that OpenCV's catch-all swallows; the
+    grab thread now ends with the main thread and releases the camera itself."""
+    done = subprocess.run(
+        [sys.executable, "-c", LEFT_OPEN],
+        env=dict(os.environ, PYTHONPATH=str(ROOT)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "FATAL" not in done.stderr, done.stderr
