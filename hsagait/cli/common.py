@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from hsagait.view import View
 
 SPAWN_VIEW = "spawn"  # what a bare --view means (hsagait.view.SPAWN)
+VIEW_URL_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")  # hsagait.view.URL_SCHEMES
 
 console = Console(width=int(os.environ.get("HSAGAIT_WIDTH", "0")) or None, highlight=False)
 err_console = Console(stderr=True, highlight=False)
@@ -110,27 +111,57 @@ def message(exc: HsagaitError, ctx: click.Context | None = None) -> str:
 
 
 # How a run that was stopped from outside ends, the same for every command: Ctrl-C exits 130
-# "interrupted", SIGTERM (a closed terminal, `kill`) exits 143 "interrupted by SIGTERM".
+# "interrupted", SIGTERM (a closed terminal, `kill`) exits 143 "interrupted by SIGTERM"
+# (hsagait.cli.app's signal handler and exit_interrupted).
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
-_STOPPED_BY = {"signal": ""}  # set by the SIGTERM handler (hsagait.cli.app)
+
+
+@dataclass
+class _Stop:
+    """The stop signals since the command began (set by hsagait.cli.app's handler)."""
+
+    signal: str = ""  # "SIGTERM" when the first one was
+    count: int = 0
+
+
+_STOPPED_BY = _Stop()
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM, re-raised by a command after its clean-up with the line that says
+    how it stopped (instead of "stopped, robot left safe"); still a KeyboardInterrupt."""
+
+    def __init__(self, line: str) -> None:
+        super().__init__(line)
+
+
+def note_signal(terminated: bool) -> int:
+    """Count a stop signal (SIGTERM if ``terminated``); the first one decides the exit code.
+    Returns how many have come since the command began."""
+    _STOPPED_BY.count += 1
+    if _STOPPED_BY.count == 1 and terminated:
+        _STOPPED_BY.signal = "SIGTERM"
+    return _STOPPED_BY.count
 
 
 def note_terminated() -> None:
     """Record that the interrupt being raised came from SIGTERM."""
-    _STOPPED_BY["signal"] = "SIGTERM"
+    _STOPPED_BY.signal = "SIGTERM"
 
 
 def interrupted() -> tuple[str, int]:
     """The word for the interrupt under way and its exit code: ('interrupted', 130) for
     Ctrl-C, ('interrupted by SIGTERM', 143) for SIGTERM."""
-    if _STOPPED_BY["signal"]:
-        return f"interrupted by {_STOPPED_BY['signal']}", EXIT_TERMINATED
+    if _STOPPED_BY.signal:
+        return f"interrupted by {_STOPPED_BY.signal}", EXIT_TERMINATED
     return "interrupted", EXIT_INTERRUPTED
 
 
 def reset_interrupt() -> None:
-    _STOPPED_BY["signal"] = ""
+    """Forget earlier stop signals (each command starts afresh)."""
+    _STOPPED_BY.signal = ""
+    _STOPPED_BY.count = 0
 
 
 def note_created(folder: Path | None) -> None:
@@ -247,8 +278,8 @@ def workspace_paused(what: str) -> PauseObserver:
 
 
 VIEW_HELP = (
-    "Watch live in Rerun: --view spawns a viewer, --view FILE.rrd saves a recording "
-    "(needs the 'view' extra)."
+    "Watch live in Rerun: --view spawns a viewer, --view FILE.rrd saves a recording, "
+    "--view rerun+http://HOST:PORT/proxy streams to a running viewer (needs the 'view' extra)."
 )
 VIEW_OPTION = typer.Option(None, "--view", metavar="[FILE.rrd]", help=VIEW_HELP)
 
@@ -268,8 +299,11 @@ def view_session(view: str | None, config: RobotConfig, what: str) -> Iterator[V
         session.close()
         where = "the viewer" if view == SPAWN_VIEW else view
         dropped = f", {session.dropped} dropped" if session.dropped else ""
+        lost = f"; the viewer was lost ({session.lost})" if session.lost else ""
         err_console.print(
-            f"view: {session.sent} records sent to {where}{dropped}", markup=False, soft_wrap=True
+            f"view: {session.sent} records sent to {where}{dropped}{lost}",
+            markup=False,
+            soft_wrap=True,
         )
 
 
