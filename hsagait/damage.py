@@ -16,7 +16,6 @@ played somewhere else on the table) from being called damage.
 from __future__ import annotations
 
 import math
-import shlex
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -131,23 +130,15 @@ def command_change(
     )
 
 
-def sudden_line(
-    changes: Iterable[Change], folder: Path, where: str | None = None, fault: str | None = None
-) -> str | None:
+def sudden_line(changes: Iterable[Change], where: str | None, relearn: str) -> str | None:
     """The one line a command prints when gaits changed suddenly (None: none did); ``where``
-    is a clause on where the data points (hsagait/diagnose.py), ``fault`` the suspect as
-    ``maintain --damage`` takes it."""
+    is a clause on where the data points (hsagait/diagnose.py), ``relearn`` what to run (the
+    CLI names the command)."""
     hit = [c for c in changes if c.sudden]
     if not hit:
         return None
     gaits = "; ".join(f"{c.name} {c.summary()}" for c in hit)
     clause = f"; {where}" if where else ""
-    relearn = (
-        f"re-learn the gaits with `hsagait maintain {shlex.quote(str(folder))} --damage "
-        f"{shlex.quote(fault)}`"
-        if fault
-        else f"re-learn the gaits it hit with `hsagait maintain {shlex.quote(str(folder))}`"
-    )
     return (
         f"warning: the robot changed suddenly, not slowly (damage, not wear?): {gaits} within "
         f"this command{clause}; check the legs and servos (`hsagait servo`), then {relearn}"

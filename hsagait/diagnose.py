@@ -121,8 +121,8 @@ def suspect(config: RobotConfig, changes: Sequence[Change], seed: int | None) ->
 def map_gait(config: RobotConfig, gait: Gait, fault: SimFault) -> Pairs:
     """What the simulator says a damaged robot should walk: the default search (one round,
     the paper's robot time, from ``gait``) on the simulator's nominal robot (no robot-to-robot
-    variation: not the lab's robot, the model's) with ``fault``. The recovery's first hint
-    (``hsagait maintain --damage``), as Intelligent Trial and Error's map of gaits is."""
+    variation: not the lab's robot, the model's) with ``fault``: the first hint of the
+    maintain command's recovery from damage, as Intelligent Trial and Error's map of gaits is."""
     if gait.legs is None or gait.reward is None:
         raise GaitError(f"{gait.name}: not a searched gait; the map searches from one")
     reward = reward_from_dict(gait.reward, gait.name)

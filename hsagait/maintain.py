@@ -41,7 +41,7 @@ RECOVERY_BUDGET = 64
 
 @dataclass(frozen=True)
 class Damage:
-    """What ``maintain --damage`` knows of the damage: the fault (as the user wrote it), and
+    """What the recovery from damage knows of it: the fault (as the user wrote it), and
     per gait file the hints to try first (the simulator's map of the damaged robot) and where
     they came from."""
 

@@ -585,13 +585,11 @@ KNOWN: tuple[KnownFault, ...] = (
         "view LOG: a pose log (.csv) or search log (.jsonl) is read only after the recording "
         "or viewer is opened: 'view bad.csv --save x.rrd' dies with ValueError (could not "
         "convert string to float), 'view empty.csv --save x.rrd' writes an empty recording "
-        "and exits 0, 'view bad.jsonl --save x.rrd' leaves x.rrd, 'view bad.jsonl' starts a "
-        "viewer first",
+        "and exits 0, 'view bad.jsonl --save x.rrd' leaves x.rrd",
         (
             ("view", "bad.csv", "--save", "x.rrd"),
             ("view", "empty.csv", "--save", "x.rrd"),
             ("view", "bad.jsonl", "--save", "x.rrd"),
-            ("view", "bad.jsonl"),
         ),
         too_slow=lambda case: (
             case.path == ("view",)

@@ -31,9 +31,9 @@ def test_a_sudden_drop_is_named_with_its_axis_and_size() -> None:
     assert hit.sigmas[0] == pytest.approx(0.002 / spread)
     assert hit.fractions[0] == pytest.approx(0.5)
     assert hit.summary() == f"x +4.00 -> +2.00 mm/cycle (-50 %, {hit.sigmas[0]:.1f} σ)"
-    line = sudden_line([hit], PATH.parent)
+    line = sudden_line([hit], None, "re-learn it")
     assert line is not None and line.startswith("warning: the robot changed suddenly")
-    assert "forward x +4.00 -> +2.00" in line and "`hsagait maintain gaits`" in line
+    assert "forward x +4.00 -> +2.00" in line and line.endswith("then re-learn it")
 
 
 def test_noise_a_small_change_and_too_few_cycles_are_not_damage() -> None:
@@ -45,7 +45,7 @@ def test_noise_a_small_change_and_too_few_cycles_are_not_damage() -> None:
     assert command_change("forward", PATH, young, [((0.0, 0.0, 0.0), 10)], RULE, 0.15) is None
     calm = command_change("forward", PATH, BEFORE, [((0.0041, 0.0, 0.0), 10)], RULE, 0.15)
     assert calm is not None and not calm.sudden and calm.now == pytest.approx((0.0041, 0, 0))
-    assert sudden_line([calm], PATH.parent) is None
+    assert sudden_line([calm], None, "re-learn it") is None
 
 
 def test_a_sideways_or_turning_change_counts_on_the_gaits_own_scale() -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import os
+import shlex
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -378,7 +379,13 @@ def report_online(saved: Sequence[Saved], config: RobotConfig | None = None) -> 
                     else "the data cannot tell which leg or servo (more gaits would narrow it)"
                 )
                 fault = found.fault.spec() if found.clear else None
-        line = sudden_line(hit, hit[0].path.parent, where, fault)
+        folder = shlex.quote(str(hit[0].path.parent))
+        relearn = (
+            f"re-learn the gaits with `hsagait maintain {folder} --damage {shlex.quote(fault)}`"
+            if fault
+            else f"re-learn the gaits it hit with `hsagait maintain {folder}`"
+        )
+        line = sudden_line(hit, where, relearn)
         if line is not None:
             err_console.print(line, markup=False, soft_wrap=True)
     return failed
