@@ -50,7 +50,7 @@ from pathlib import Path
 from typing import Protocol
 
 from hsagait.config import AdaptConfig, RobotConfig
-from hsagait.errors import GaitError, HsagaitError
+from hsagait.errors import GaitError, HsagaitError, command_line
 from hsagait.fileio import OutputLock, atomic_write_text, load_yaml_text, set_yaml_key
 from hsagait.gait import Estimate, Gait, OnlineVelocity, Velocity, parse_gait
 from hsagait.library import is_shipped, locate, user_copy
@@ -359,7 +359,8 @@ def drift_line(label: str, path: Path, drift: Drift) -> str:
     return (
         f"warning: gait {label} ({path}) has drifted from its measured velocity: "
         f"{drift.summary()}, online over {drift.cycles} cycles; re-learn it with "
-        f"`hsagait maintain {path.parent}` or re-measure it with `hsagait measure {path}`"
+        f"{command_line('maintain', path.parent)} or re-measure it with "
+        f"{command_line('measure', path)}"
     )
 
 

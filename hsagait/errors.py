@@ -9,6 +9,7 @@ sets it, so the library never needs to know the command line.
 from __future__ import annotations
 
 import difflib
+import shlex
 from collections.abc import Iterable, Mapping
 from enum import Enum
 from typing import TypeVar
@@ -120,3 +121,11 @@ def check_whole(field: str, value: object, error: type[HsagaitError]) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise error(f"{{{field}}}: value {value!r} must be a whole number >= 1", fields=(field,))
     return value
+
+
+def command_line(*words: object) -> str:
+    """A command for a message to suggest, in backticks: ``hsagait`` and ``words``, each
+    quoted for the shell where it needs it, so that pasting it runs it (a path with spaces or
+    non-ASCII letters stays one word). Its flags are written out, not ``{field}``: the line
+    names its command (every such line is parsed by tests/test_cli_hints.py)."""
+    return "`" + shlex.join(["hsagait", *(str(word) for word in words)]) + "`"

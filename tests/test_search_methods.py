@@ -316,8 +316,8 @@ def test_a_format_1_log_of_a_retired_rule_reads_but_is_refused_for_resume(
     assert log.header.method == MODEL and len(log.evaluations) > 0  # plot and view read it
     expected = (
         f"{plan.log}: a search of an older hsagait (log format 1: {why}) that this one no "
-        "longer runs, so it cannot be resumed; start a new search: hsagait search --reward "
-        f"forward --out {plan.out}"
+        "longer runs, so it cannot be resumed; start a new search: `hsagait search --reward "
+        f"forward --out {plan.out}`"
     )
     with pytest.raises(SearchError) as refused:
         SearchPlan.from_log(log)
@@ -327,7 +327,7 @@ def test_a_format_1_log_of_a_retired_rule_reads_but_is_refused_for_resume(
     assert common.message(refused.value) == expected
     plan.out.write_text("gait\n")  # a gait there: refine it, says the line
     line = one_line_error(run("search", "--resume", str(plan.log)), "cannot be resumed")
-    assert line == f"error: {expected}, or refine the gait there: hsagait refine {plan.out}"
+    assert line == f"error: {expected}, or refine the gait there: `hsagait refine {plan.out}`"
 
 
 def test_format_1_headers_read_as_they_were_written(tmp_path: Path, config) -> None:  # type: ignore[no-untyped-def]

@@ -205,6 +205,11 @@ def _register() -> None:
 
     sim.register(app)
 
+    # A group (trace, calibrate, ...) reports its subcommand's errors itself, so that their
+    # messages name the flags of the subcommand that ran (common.message).
+    for group in app.registered_groups:
+        group.cls = _Group
+
 
 _register()
 common.set_root(lambda: typer.main.get_command(app))

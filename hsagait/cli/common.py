@@ -11,9 +11,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
-import click
 import typer
 from rich.console import Console
+from typer._click.core import Context
+from typer._click.globals import get_current_context
 
 from hsagait.adapt import Saved, drift_line, saved_line
 from hsagait.config import RobotConfig, find_user_config, load_config
@@ -62,15 +63,34 @@ def flag_names(commands: Iterable[_Command]) -> dict[str, str]:
     (``method_seed``) or its long flag's name (``annotate`` for ``--annotate``), shown as the
     option's first long flag. The first command that has the field decides."""
     names: dict[str, str] = {}
+    every: set[str] = set()
     for command in commands:
         for param in command.params:
             option: _Parameter = param
+            every.update(option.opts, getattr(option, "secondary_opts", ()))
             flags = [o for o in option.opts if o.startswith("--")]
             if not flags or option.name is None:
                 continue
             names.setdefault(option.name, flags[0])
             names.setdefault(flags[0][2:].replace("-", "_"), flags[0])
-    return names | _OTHER_FLAGS
+    return names | {field: flag for field, flag in _OTHER_FLAGS.items() if flag in every}
+
+
+def _paths(command: _Command, path: str = "hsagait") -> Iterator[tuple[str, _Command]]:
+    """(command line, command) for ``command`` and every command below it, depth first."""
+    yield path, command
+    for name, sub in getattr(command, "commands", {}).items():
+        yield from _paths(sub, f"{path} {name}")
+
+
+def _elsewhere(root: _Command) -> dict[str, str]:
+    """Each field as the command line of the first command that has it (``hsagait search
+    --resume``): how a message names a setting the running command does not take."""
+    names: dict[str, str] = {}
+    for path, command in _paths(root):
+        for field, flag in flag_names([command]).items():
+            names.setdefault(field, f"`{path} {flag}`")
+    return names
 
 
 _ROOT: list[Callable[[], _Command]] = []  # how to build the whole command tree (app.py sets it)
@@ -91,12 +111,14 @@ def _app_command() -> _Command:
     return _ROOT[0]()
 
 
-def message(exc: HsagaitError, ctx: click.Context | None = None) -> str:
+def message(exc: HsagaitError, ctx: Context | None = None) -> str:
     """A library error as the user of the command line reads it (fields shown as flags): the
-    flags of the command ``ctx`` runs (default: the one running now) and the subcommand it
-    invoked first, then those of every command (a field names the same flag in each:
-    tests/test_cli_flags.py)."""
-    ctx = ctx or click.get_current_context(silent=True)
+    flags of the command ``ctx`` runs (default: the one running now), the subcommand it
+    invoked and the groups above it; a field none of them takes is shown with the command
+    that takes it (``hsagait search --resume``), never as a flag the running command
+    lacks. Outside a command, the flags of every command (a field names the same flag in
+    each: tests/test_cli_flags.py)."""
+    ctx = ctx or get_current_context(silent=True)  # Typer's click, not click's own
     if ctx is None:
         return exc.render(flag_names(_commands(_app_command())))
     running: list[_Command] = [ctx.command]
@@ -104,7 +126,11 @@ def message(exc: HsagaitError, ctx: click.Context | None = None) -> str:
     sub = getattr(ctx.command, "commands", {}).get(name) if name is not None else None
     if sub is not None:
         running.append(sub)
-    return exc.render(flag_names([*running, *_commands(ctx.find_root().command)]))
+    parent = ctx.parent
+    while parent is not None:
+        running.append(parent.command)
+        parent = parent.parent
+    return exc.render(_elsewhere(ctx.find_root().command) | flag_names(running))
 
 
 # How a run that was stopped from outside ends, the same for every command: Ctrl-C exits 130

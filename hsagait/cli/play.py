@@ -11,7 +11,7 @@ from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
-from hsagait.errors import GaitError, check_whole
+from hsagait.errors import GaitError, check_whole, command_line
 from hsagait.evaluate import evaluate
 from hsagait.gait import check_step_delay, load_gait
 from hsagait.interfaces import NEUTRAL
@@ -185,7 +185,7 @@ def gaits(
     if drifted:
         common.console.print(
             f"drifted from the measured velocity: {', '.join(drifted)} (re-learn with "
-            f"`hsagait maintain {folder}`)",
+            f"{command_line('maintain', folder)})",
             markup=False,
             soft_wrap=True,
         )

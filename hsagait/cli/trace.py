@@ -15,7 +15,7 @@ import typer
 
 from hsagait.cli import common
 from hsagait.config import RobotConfig
-from hsagait.errors import TraceError
+from hsagait.errors import TraceError, command_line
 from hsagait.fileio import check_output_path
 from hsagait.library import user_folder
 from hsagait.rig import Rig
@@ -143,8 +143,8 @@ def _library(
     except MissingGait as exc:
         raise TraceError(
             f"gait '{exc.name}' is missing from the library: {gaits / (exc.name + '.yaml')} "
-            f"not found; make it with `hsagait search --reward {exc.name}` (or all six with "
-            "`hsagait search --reward all`)"
+            f"not found; make it with {command_line('search', '--reward', exc.name)} (or all "
+            "six with `hsagait search --reward all`)"
         ) from None
 
 
@@ -156,6 +156,7 @@ def _run(
     placement: str,
     o: _Options,
     letter_size: tuple[str, float] | None = None,
+    sized: bool = True,
 ) -> None:
     check_trace_settings(o.tolerance, o.check_every)
     check_placement(placement)
@@ -177,12 +178,12 @@ def _run(
     log_path, plot_path = _outputs(o.log, o.plot, f"trace-{label}{'-open' if o.open_loop else ''}")
     if placement != "robot":
         path = place(shape, placement, config.workspace)
-        check_in_workspace(path, config.workspace, label)
+        check_in_workspace(path, config.workspace, label, sized=sized)
     with _rig(ctx, config, o.view, f"trace {label}", o.age) as (rig, shown):
         if placement == "robot":
             here = rig.poses.pose()
             path = place(shape, "robot", config.workspace, (here.x, here.y))
-            check_in_workspace(path, config.workspace, label)
+            check_in_workspace(path, config.workspace, label, sized=sized)
         on_row = None
         if shown is not None:
             shown.target_path(path)
@@ -422,7 +423,7 @@ def path_cmd(
     o: _Options,
 ) -> None:
     """Trace a polyline from a file (default: table-frame coordinates as given)."""
-    _run(ctx, label=file.stem, shape=load_path(file), placement=placement, o=o)
+    _run(ctx, label=file.stem, shape=load_path(file), placement=placement, o=o, sized=False)
 
 
 def goto_cmd(

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any, ClassVar, TextIO, get_type_hints
 
 from hsagait.config import RobotConfig, default_config_path, read_config_file
-from hsagait.errors import SearchError
+from hsagait.errors import SearchError, command_line
 from hsagait.gait import Pair, Velocity
 from hsagait.interfaces import Pose
 from hsagait.reward import PRESETS, Reward, preset, reward_from_dict
@@ -566,12 +566,17 @@ class SearchLog:
         h = self.header
         out = h.path(h.out)
         reward, field = _reward_setting(h.reward)
-        refine = f", or refine the gait there: hsagait refine {out}" if out.exists() else ""
+        again = (
+            command_line("search", "--reward", reward, "--out", out)
+            if field == "reward"
+            else command_line("search", "--coef", reward, "--out", out)
+        )
+        refine = (
+            f", or refine the gait there: {command_line('refine', out)}" if out.exists() else ""
+        )
         raise SearchError(
             f"{self.path}: a search of an older hsagait (log format 1: {self.legacy}) that "
-            "this one no longer runs, so it cannot be resumed; start a new search: "
-            f"hsagait search {{{field}}} {reward} {{out}} {out}{refine}",
-            fields=(field, "out"),
+            f"this one no longer runs, so it cannot be resumed; start a new search: {again}{refine}"
         )
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from hsagait.adapt import InUse, LibraryNotes, Recorder, in_use, notes_for
 from hsagait.config import AdaptConfig, RobotConfig
-from hsagait.errors import TraceError
+from hsagait.errors import TraceError, command_line
 from hsagait.gait import Gait, load_gait
 from hsagait.library import library_files
 
@@ -134,7 +134,7 @@ def check_role(name: str, path: Path, gait: Gait, body_length: float) -> None:
         raise TraceError(
             f"{path}: its stored velocity moves {mean[axis]:+.4f} {units[axis]}/cycle along "
             f"{AXIS_NAMES[axis]}; a '{name}' gait must move {_motion(axis, sign)}: re-measure it "
-            f"(hsagait measure {path}) or re-learn it (search reward preset '{name}')"
+            f"({command_line('measure', path)}) or re-learn it (search reward preset '{name}')"
         )
     if preset == name:
         return  # searched for this role: a weak gait is still the best found for it

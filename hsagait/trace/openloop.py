@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from hsagait.errors import Choice, TraceError, check_whole
+from hsagait.errors import Choice, TraceError, check_whole, command_line
 from hsagait.interfaces import Pose, wrap_angle
 from hsagait.rig import Rig
 from hsagait.trace.library import GAIT_AXES, GAIT_NAMES, GaitLibrary
@@ -102,7 +102,7 @@ def _no_velocity(library: GaitLibrary, name: str) -> TraceError:
     file = library.path(name)
     return TraceError(
         f"gait '{name}' ({file}) has no stored velocity; open loop plans from it: "
-        f"run `hsagait measure {file}`"
+        f"run {command_line('measure', file)}"
     )
 
 

@@ -249,17 +249,22 @@ def place(
     return points
 
 
-def check_in_workspace(points: Polyline, workspace: WorkspaceConfig, source: str) -> None:
-    """Refuse a path larger than the usable cage, or with a point closer to a wall than margin."""
+def check_in_workspace(
+    points: Polyline, workspace: WorkspaceConfig, source: str, *, sized: bool = True
+) -> None:
+    """Refuse a path larger than the usable cage, or with a point closer to a wall than margin.
+    ``sized``: the path was made at a size the user chose (a letter's, a shape's ``{size}``);
+    else it is a file's points as given."""
     xmin, ymin, xmax, ymax = bounds(points)
     usable = workspace.size - 2 * workspace.margin
     width, height = xmax - xmin, ymax - ymin
     if width > usable + 1e-9 or height > usable + 1e-9:
+        smaller = "use a smaller {size}" if sized else "scale the path's points down (metres)"
         raise TraceError(
             f"{source}: the path is {width:.3f} m x {height:.3f} m, larger than the workspace "
             f"({usable:.3f} m usable: {workspace.size:g} m cage less {workspace.margin:g} m "
-            "margin each side); use a smaller {size} or path",
-            fields=("size",),
+            f"margin each side); {smaller}",
+            fields=("size",) if sized else (),
         )
     for i, (x, y) in enumerate(points):
         d = workspace.distance_to_wall(x, y)
