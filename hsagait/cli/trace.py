@@ -60,8 +60,14 @@ GAITS_OPTION = typer.Option(
     help="Folder of the six library gaits (default: config files.gaits_dir, gaits, and the "
     "shipped library for those it lacks).",
 )
-LOG_OPTION = typer.Option(None, "--log", help="Pose log CSV (default: trace-<name>.csv).")
-PLOT_OPTION = typer.Option(None, "--plot", help="Target vs actual PNG (default: trace-<name>.png).")
+LOG_OPTION = typer.Option(
+    None, "--log", help="Pose log CSV (default: trace-<name>.csv in config files.logs_dir, logs)."
+)
+PLOT_OPTION = typer.Option(
+    None,
+    "--plot",
+    help="Target vs actual PNG (default: trace-<name>.png in config files.logs_dir, logs).",
+)
 TOLERANCE_OPTION = typer.Option(
     None,
     "--tolerance",
@@ -175,10 +181,11 @@ def _run(
             config.workspace,
             o.tolerance if o.tolerance is not None else config.trace.tolerance,
         )
-    log_path, plot_path = _outputs(o.log, o.plot, f"trace-{label}{'-open' if o.open_loop else ''}")
     if placement != "robot":
         path = place(shape, placement, config.workspace)
         check_in_workspace(path, config.workspace, label, sized=sized)
+    stem = f"trace-{label}{'-open' if o.open_loop else ''}"
+    log_path, plot_path = _outputs(o.log, o.plot, stem, config)
     with _rig(ctx, config, o.view, f"trace {label}", o.age) as (rig, shown):
         if placement == "robot":
             here = rig.poses.pose()
@@ -210,16 +217,36 @@ def _run(
         raise typer.Exit(1)
 
 
-def _outputs(log: Path | None, plot: Path | None, stem: str) -> tuple[Path, Path]:
-    """The pose log and the plot (default: STEM.csv, STEM.png), checked before the robot
-    moves: both can be written (missing folders are made, and said)."""
-    log_path = log if log is not None else Path(f"{stem}.csv")
-    plot_path = plot if plot is not None else Path(f"{stem}.png")
-    common.note_created(
-        check_output_path(log_path, f"{{log}} {log_path}", TraceError, fields=("log",))
-    )
-    common.note_created(check_plot_path(plot_path))
+def _outputs(
+    log: Path | None, plot: Path | None, stem: str, config: RobotConfig
+) -> tuple[Path, Path]:
+    """The pose log and the plot (default: STEM.csv, STEM.png beside the other run outputs,
+    in config files.logs_dir), checked before the robot moves: both can be written (missing
+    folders are made, and said)."""
+    log_path = log if log is not None else config.files.logs_dir / f"{stem}.csv"
+    plot_path = plot if plot is not None else config.files.logs_dir / f"{stem}.png"
+    made = check_output_path(log_path, f"{{log}} {log_path}", TraceError, fields=("log",))
+    try:
+        made_for_plot = check_plot_path(plot_path)
+    except TraceError:
+        if made is not None:  # refused: leave no folder behind either
+            _remove_empty(log_path.parent, made)
+        raise
+    common.note_created(made)
+    common.note_created(made_for_plot)
     return log_path, plot_path
+
+
+def _remove_empty(folder: Path, top: Path) -> None:
+    """Remove ``folder`` and the folders above it up to ``top`` while they are empty."""
+    while True:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+        if folder == top or folder.parent == folder:
+            return
+        folder = folder.parent
 
 
 @contextmanager
@@ -264,7 +291,8 @@ def _plot(result: TraceResult, label: str, plot_path: Path, config: RobotConfig)
         else "no pose on the path"
     )
     partial = " (partial)" if s.stopped else ""
-    title = f"{label}, {s.mode}{partial}: {errors}, {s.corrections} corrections"
+    what = label if s.mode == label else f"{label}, {s.mode}"  # goto's mode is 'goto'
+    title = f"{what}{partial}: {errors}, {s.corrections} corrections"
     return plot_trace(
         [(s.mode, result.log)],
         plot_path,
@@ -434,8 +462,12 @@ def goto_cmd(
         None, "--theta", help="Target heading (rad, counter-clockwise from table x)."
     ),
     gaits: Path | None = GAITS_OPTION,
-    log: Path | None = typer.Option(None, "--log", help="Pose log CSV (default: goto.csv)."),
-    plot: Path | None = typer.Option(None, "--plot", help="Path PNG (default: goto.png)."),
+    log: Path | None = typer.Option(
+        None, "--log", help="Pose log CSV (default: goto.csv in config files.logs_dir, logs)."
+    ),
+    plot: Path | None = typer.Option(
+        None, "--plot", help="Path PNG (default: goto.png in config files.logs_dir, logs)."
+    ),
     tolerance: tuple[float, float, float] | None = TOLERANCE_OPTION,
     age: float | None = AGE_OPTION,
     robot: str | None = common.ROBOT_OPTION,
@@ -451,7 +483,7 @@ def goto_cmd(
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     check_target(x, y, config.workspace)
     library = _library(gaits, config, GAIT_NAMES, ignore_online)
-    log_path, plot_path = _outputs(log, plot, "goto")
+    log_path, plot_path = _outputs(log, plot, "goto", config)
     with _rig(ctx, config, view, "goto", age) as (rig, shown):
         navigator = Navigator(
             rig,

@@ -27,8 +27,8 @@ def test_goto_arrives_and_reports_the_error(fake, tmp_path: Path):
     error_mm = float(line.split("position error ")[1].split(" mm")[0])
     heading = float(line.split("heading error ")[1].split(" rad")[0])
     assert error_mm <= 5 and heading <= 0.05, line
-    rows = read_log_csv(tmp_path / "goto.csv")
-    assert len(rows) > 10 and (tmp_path / "goto.png").read_bytes().startswith(PNG)
+    rows = read_log_csv(tmp_path / "logs" / "goto.csv")
+    assert len(rows) > 10 and (tmp_path / "logs" / "goto.png").read_bytes().startswith(PNG)
     assert fake[0].robot.applied[-1] == NEUTRAL
 
 
@@ -56,7 +56,7 @@ def test_trace_shape_follows_the_curve(fake, tmp_path: Path):
     result = run("trace", "shape", "circle", "--size", "0.035", "--gaits", "gaits")
     assert result.exit_code == 0, result.output
     assert "closed loop (predictive)" in result.stderr
-    rows = read_log_csv(tmp_path / "trace-circle.csv")
+    rows = read_log_csv(tmp_path / "logs" / "trace-circle.csv")
     cross = [float(r["cross_track"]) for r in rows if r["cross_track"]]
     assert cross and max(cross) < 0.01
-    assert (tmp_path / "trace-circle.png").read_bytes().startswith(PNG)
+    assert (tmp_path / "logs" / "trace-circle.png").read_bytes().startswith(PNG)

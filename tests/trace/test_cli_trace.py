@@ -31,9 +31,9 @@ def test_trace_letter_n_closed_loop(fake, tmp_path: Path):
     assert result.exit_code == 0, result.output
     assert "cross-track error: RMS" in result.stdout
     assert "corrective gaits:" in result.stdout
-    rows = read_log_csv(tmp_path / "trace-N.csv")
+    rows = read_log_csv(tmp_path / "logs" / "trace-N.csv")
     assert {r["event"] for r in rows} >= {"start", "primary", "correction"}
-    assert (tmp_path / "trace-N.png").read_bytes().startswith(PNG)
+    assert (tmp_path / "logs" / "trace-N.png").read_bytes().startswith(PNG)
     assert fake[0].robot.applied[-1] == NEUTRAL
     assert fake[0].robot.closed
 
@@ -63,7 +63,7 @@ def test_trace_path_with_tolerance(fake, tmp_path: Path):
         "trace", "path", "line.csv", "--place", "robot", "--tolerance", "0.01", "0.01", "0.02"
     )
     assert result.exit_code == 0, result.output
-    rows = read_log_csv(tmp_path / "trace-line.csv")
+    rows = read_log_csv(tmp_path / "logs" / "trace-line.csv")
     assert max(float(r["cross_track"]) for r in rows if r["cross_track"]) <= 0.012
     assert "correction" in {r["event"] for r in rows}
 
@@ -76,9 +76,11 @@ def test_trace_stop_is_reported_with_the_log(fake, tmp_path: Path):
     result = run("trace", "path", "long.csv", "--place", "robot", "--tolerance", "1", "1", "1")
     assert result.exit_code == 1
     assert "trace stopped:" in result.stderr and "cage wall" in result.stderr
-    assert "pose log saved to trace-long.csv" in result.stderr
+    assert "pose log saved to logs/trace-long.csv" in result.stderr
     assert "Traceback" not in result.output
-    assert (tmp_path / "trace-long.csv").is_file() and (tmp_path / "trace-long.png").is_file()
+    assert (tmp_path / "logs" / "trace-long.csv").is_file() and (
+        tmp_path / "logs" / "trace-long.png"
+    ).is_file()
     assert fake[0].robot.applied[-1] == NEUTRAL
 
 
@@ -199,10 +201,10 @@ def test_trace_on_the_simulator(tmp_path: Path, monkeypatch):
     result = run("trace", "path", "short.csv", "--place", "robot")
     assert result.exit_code == 0, result.output
     assert f"gaits lacks all: using the shipped library's ({SHIPPED})" in result.stderr
-    rows = read_log_csv(tmp_path / "trace-short.csv")
+    rows = read_log_csv(tmp_path / "logs" / "trace-short.csv")
     assert len(rows) >= 3
     assert "final position error" in result.stdout
-    assert (tmp_path / "trace-short.png").read_bytes().startswith(PNG)
+    assert (tmp_path / "logs" / "trace-short.png").read_bytes().startswith(PNG)
     copies = sorted((tmp_path / "gaits").glob("*.yaml"))
     assert copies and "shipped gaits copied first: " in result.stderr
     for copy in copies:
@@ -231,13 +233,13 @@ def test_interrupted_trace_keeps_the_previous_log_and_plots_the_partial(
     fake, tmp_path: Path, monkeypatch
 ):
     assert run("trace", "letter", "N", "--size", "0.2").exit_code == 0
-    old_csv = (tmp_path / "trace-N.csv").read_bytes()
-    old_png = (tmp_path / "trace-N.png").read_bytes()
+    old_csv = (tmp_path / "logs" / "trace-N.csv").read_bytes()
+    old_png = (tmp_path / "logs" / "trace-N.png").read_bytes()
     _interrupt_after(monkeypatch, 3)
     result = run("trace", "letter", "N", "--size", "0.2")
     assert result.exit_code == 130, result.output
     assert "Traceback" not in result.output
-    history = tmp_path / ".history"
+    history = tmp_path / "logs" / ".history"
     kept_csv = sorted(history.glob("trace-N.*.csv"))
     kept_png = sorted(history.glob("trace-N.*.png"))
     assert len(kept_csv) == 1 and kept_csv[0].read_bytes() == old_csv
@@ -245,13 +247,14 @@ def test_interrupted_trace_keeps_the_previous_log_and_plots_the_partial(
     # One line says what was kept where, then the app's interrupt line.
     lines = [ln for ln in result.stderr.splitlines() if ln.startswith(("partial", "interrupted"))]
     assert lines[0] == (
-        f"partial pose log: trace-N.csv (previous kept as {kept_csv[0].relative_to(tmp_path)}), "
-        f"plot trace-N.png (previous kept as {kept_png[0].relative_to(tmp_path)})"
+        "partial pose log: logs/trace-N.csv "
+        f"(previous kept as {kept_csv[0].relative_to(tmp_path)}), "
+        f"plot logs/trace-N.png (previous kept as {kept_png[0].relative_to(tmp_path)})"
     )
     assert lines[1].startswith("interrupted")
-    partial = read_log_csv(tmp_path / "trace-N.csv")
+    partial = read_log_csv(tmp_path / "logs" / "trace-N.csv")
     assert 1 <= len(partial) < len(read_log_csv(kept_csv[0]))
-    new_png = (tmp_path / "trace-N.png").read_bytes()
+    new_png = (tmp_path / "logs" / "trace-N.png").read_bytes()
     assert new_png.startswith(PNG) and new_png != old_png  # no stale plot beside the log
     assert fake[-1].robot.applied[-1] == NEUTRAL
 
@@ -266,7 +269,10 @@ def test_interrupt_before_anything_logged_writes_nothing(fake, tmp_path: Path, m
     result = run("trace", "letter", "N", "--size", "0.2")
     assert result.exit_code == 130
     assert "nothing logged yet; no files written" in result.stderr
-    assert not (tmp_path / "trace-N.csv").exists() and not (tmp_path / "trace-N.png").exists()
+    assert (
+        not (tmp_path / "logs" / "trace-N.csv").exists()
+        and not (tmp_path / "logs" / "trace-N.png").exists()
+    )
 
 
 def test_written_files_get_the_usual_mode(fake, tmp_path: Path):
@@ -276,7 +282,7 @@ def test_written_files_get_the_usual_mode(fake, tmp_path: Path):
         assert run("measure", "gaits/forward.yaml", "-n", "2", "-r", "2", "--plot", "v.png")
     finally:
         os.umask(old)
-    for name in ("trace-N.csv", "trace-N.png", "v.png", "gaits/forward.yaml"):
+    for name in ("logs/trace-N.csv", "logs/trace-N.png", "v.png", "gaits/forward.yaml"):
         assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o644, name
 
 
@@ -308,8 +314,8 @@ def test_stop_reason_is_printed_once(fake, tmp_path: Path, open_loop: list[str])
     assert result.stderr.count("cage wall") == 1
     assert "final position error" in result.stdout  # the figures of the partial run
     stem = "trace-long-open" if open_loop else "trace-long"
-    assert f"pose log: {stem}.csv" in result.stdout
-    assert (tmp_path / f"{stem}.png").read_bytes().startswith(PNG)
+    assert f"pose log: logs/{stem}.csv" in result.stdout
+    assert (tmp_path / "logs" / f"{stem}.png").read_bytes().startswith(PNG)
 
 
 def test_measure_keeps_the_previous_gait_version(fake, tmp_path: Path):
