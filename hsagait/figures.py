@@ -28,10 +28,13 @@ def save_png(
 ) -> Path | None:
     """Write ``fig`` to ``path`` as PNG, atomically; an existing file is first kept in
     ``.history/`` (the newest ``keep`` versions). Returns where it was kept (None if there
-    was nothing)."""
+    was nothing). The image is cut to what the figure draws, legends and titles outside the
+    axes included (``bbox_inches="tight"``), so nothing is clipped at its edges."""
     path = Path(path)
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=120)  # type: ignore[attr-defined]
+    fig.savefig(  # type: ignore[attr-defined]
+        buffer, format="png", dpi=120, bbox_inches="tight", pad_inches=0.15
+    )
     backup = keep_previous(path, error, keep=keep)
     try:
         atomic_write_bytes(path, buffer.getvalue())

@@ -69,3 +69,10 @@ def test_a_refused_output_leaves_no_folder_behind(fake, tmp_path: Path) -> None:
     (tmp_path / "far.csv").write_text("0,0\n2,0\n")
     assert run("trace", "path", "far.csv", "--place", "center").exit_code == 1
     assert not (tmp_path / "logs").exists()
+
+
+def test_the_trace_plot_legend_is_not_clipped(fake, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from tests.test_figures import clipped_edges
+
+    assert run("trace", "letter", "N", "--size", "0.2").exit_code == 0
+    assert clipped_edges((tmp_path / "logs" / "trace-N.png").read_bytes()) == []
