@@ -14,7 +14,7 @@ from typer.core import TyperGroup
 from typer.exceptions import Abort, TyperException
 
 from hsagait import __version__
-from hsagait.cli import common
+from hsagait.cli import common, layout
 from hsagait.errors import HsagaitError
 
 
@@ -209,6 +209,7 @@ def _register() -> None:
     # messages name the flags of the subcommand that ran (common.message).
     for group in app.registered_groups:
         group.cls = _Group
+    layout.unwrap_help(app)  # help paragraphs wrap at the terminal's width, not mid-sentence
 
 
 _register()

@@ -12,6 +12,7 @@ import typer
 from rich.table import Table
 
 from hsagait.cli import common
+from hsagait.cli.layout import folding
 from hsagait.cli.track import SOURCE_HELP, open_source
 from hsagait.config import USER_CONFIG_NAME
 from hsagait.errors import TrackingError, check_whole
@@ -159,16 +160,7 @@ def camera(
         frame_source = open_source(ctx, config, source, stack, any_size=True)
         images = _views(frame_source, spec, views, interval, timeout)
     result = calibrate(images, spec, min_views=min_views)
-    table = Table(title=f"camera calibration from {result.views} views ({result.corners} corners)")
-    for col in ("fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "reprojection px"):
-        table.add_column(col, justify="right")
-    d = list(result.distortion) + [0.0] * 5
-    table.add_row(
-        *(f"{v:.2f}" for v in (result.fx, result.fy, result.cx, result.cy)),
-        *(f"{v:+.5f}" for v in d[:5]),
-        f"{result.rms:.3f}",
-    )
-    common.console.print(table)
+    common.console.print(calibration_table(result))
     if result.rms > 1.0:
         common.err_console.print(
             f"warning: reprojection error {result.rms:.2f} px is high; check --square/--marker "
@@ -181,6 +173,38 @@ def camera(
             markup=False,
             soft_wrap=True,
         )
+
+
+# What each calibrated figure is (a row each: the table stays narrow at any terminal width).
+INTRINSICS = (
+    ("fx px", "focal length along x"),
+    ("fy px", "focal length along y"),
+    ("cx px", "principal point x"),
+    ("cy px", "principal point y"),
+)
+DISTORTION = (
+    ("k1", "radial distortion"),
+    ("k2", "radial distortion"),
+    ("p1", "tangential distortion"),
+    ("p2", "tangential distortion"),
+    ("k3", "radial distortion"),
+)
+
+
+def calibration_table(result: Any) -> Table:
+    """The calibrated intrinsics, distortion and reprojection error, a row each."""
+    table = Table(title=f"camera calibration from {result.views} views ({result.corners} corners)")
+    table.add_column("")
+    table.add_column("value", justify="right")
+    table.add_column("what")
+    values = (result.fx, result.fy, result.cx, result.cy)
+    for (name, what), value in zip(INTRINSICS, values, strict=True):
+        table.add_row(name, f"{value:.2f}", what)
+    d = [*result.distortion, *[0.0] * 5][:5]
+    for (name, what), value in zip(DISTORTION, d, strict=True):
+        table.add_row(name, f"{value:+.5f}", what)
+    table.add_row("reprojection px", f"{result.rms:.3f}", "RMS error of the board corners")
+    return folding(table)
 
 
 @calibrate_app.command("tags")

@@ -9,6 +9,7 @@ from rich.table import Table
 
 from hsagait.adapt import notes_for
 from hsagait.cli import common
+from hsagait.cli.layout import folding
 from hsagait.gait import Gait, Velocity, load_gait
 from hsagait.library import locate, take
 from hsagait.measure import (
@@ -46,7 +47,7 @@ def _table(rows: list[tuple[str, Velocity, float]], body_length: float, title: s
             f"{1000 * y / cycle_time:+.2f}",
             f"{57.29578 * th / cycle_time:+.2f}",
         )
-    return table
+    return folding(table)
 
 
 def measure(

@@ -11,6 +11,7 @@ from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
+from hsagait.cli.layout import folding
 from hsagait.errors import GaitError, check_whole, command_line
 from hsagait.evaluate import evaluate
 from hsagait.gait import check_step_delay, load_gait
@@ -47,7 +48,7 @@ def velocity_table(
                 f"{1000 * y / cycle_time:+.2f}",
             ]
         table.add_row(name, *cells, *(c[k] for _, c in extra))
-    return table
+    return folding(table)
 
 
 def play(
@@ -181,6 +182,7 @@ def gaits(
             table.add_column(heading, no_wrap=heading == "gait")
         for k, row in enumerate(rows):
             table.add_row(row[0], *(cells[k] for _, cells in extra))
+        folding(table)
     common.console.print(table)
     if drifted:
         common.console.print(
