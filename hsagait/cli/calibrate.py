@@ -15,7 +15,7 @@ from hsagait.cli import common
 from hsagait.cli.layout import folding
 from hsagait.cli.track import SOURCE_HELP, open_source
 from hsagait.config import USER_CONFIG_NAME
-from hsagait.errors import TrackingError, check_whole
+from hsagait.errors import TrackingError, check_whole, command_line
 from hsagait.factory import is_simulated_source
 from hsagait.fileio import atomic_write_bytes, check_output_path
 
@@ -36,6 +36,13 @@ def _spec(columns: int, rows: int, square: float, marker: float, dictionary: str
 
     return BoardSpec(columns, rows, square, marker, dictionary)
 
+
+# How to calibrate without a real camera: the virtual HSABot holds a board under its camera.
+NO_BOARD = (
+    "the simulated camera shows no calibration board: run "
+    f"{command_line('virtual', '--board', '--write-config', 'virtual.yaml')} and, while it "
+    f"runs, {command_line('--config', 'virtual.yaml', 'calibrate', 'camera')}"
+)
 
 # Lossless formats OpenCV writes (a JPEG's artefacts blur the marker edges of a printout).
 BOARD_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".pgm")
@@ -152,12 +159,16 @@ def camera(
             check_output_path(target, f"config file {target}", TrackingError, history=False)
         )
     if is_simulated_source(source):
-        raise TrackingError(
-            "--source sim: the simulated camera has no board; use a folder of views"
-        )
+        raise TrackingError(f"--source sim: {NO_BOARD}, or give a folder of board views")
     with ExitStack() as stack:
         # Any frame size: the calibration measures it (and writes camera.width/height).
-        frame_source = open_source(ctx, config, source, stack, any_size=True)
+        try:
+            frame_source = open_source(ctx, config, source, stack, any_size=True)
+        except TrackingError as exc:
+            if config.robot != "sim":
+                raise
+            # The configured robot is the simulator: its camera is the virtual robot's.
+            raise TrackingError(f"{exc.template}; {NO_BOARD}", fields=exc.fields) from None
         images = _views(frame_source, spec, views, interval, timeout)
     result = calibrate(images, spec, min_views=min_views)
     common.console.print(calibration_table(result))

@@ -272,7 +272,12 @@ def view_session(view: str | None, config: RobotConfig, what: str) -> Iterator[V
     finally:
         session.close()
         where = "the viewer" if view == SPAWN_VIEW else view
-        dropped = f", {session.dropped} dropped" if session.dropped else ""
+        dropped = (
+            f", {session.dropped} dropped (the view fell behind or the viewer refused them: "
+            "records are dropped rather than slow the robot; the run and its files are whole)"
+            if session.dropped
+            else ""
+        )
         err_console.print(
             f"view: {session.sent} records sent to {where}{dropped}", markup=False, soft_wrap=True
         )
