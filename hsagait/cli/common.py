@@ -60,8 +60,8 @@ def _commands(command: _Command) -> Iterator[_Command]:
 def flag_names(commands: Iterable[_Command]) -> dict[str, str]:
     """The flag that sets each library field a message may name as ``{field}``
     (hsagait.errors), read off the commands' options: a field is an option's parameter name
-    (``method_seed``) or its long flag's name (``annotate`` for ``--annotate``), shown as the
-    option's first long flag. The first command that has the field decides."""
+    (``method_seed``) or a long flag's name (``annotate`` for ``--annotate``), shown as the
+    option's first long flag (an alias: as itself). The first command that has the field decides."""
     names: dict[str, str] = {}
     every: set[str] = set()
     for command in commands:
@@ -72,7 +72,8 @@ def flag_names(commands: Iterable[_Command]) -> dict[str, str]:
             if not flags or option.name is None:
                 continue
             names.setdefault(option.name, flags[0])
-            names.setdefault(flags[0][2:].replace("-", "_"), flags[0])
+            for flag in flags:  # an alias too (view's --save is also --view)
+                names.setdefault(flag[2:].replace("-", "_"), flag)
     return names | {field: flag for field, flag in _OTHER_FLAGS.items() if flag in every}
 
 

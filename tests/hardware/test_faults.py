@@ -271,7 +271,10 @@ def test_auto_finds_the_one_teensy(device, monkeypatch):
     monkeypatch.setattr(
         ports, "list_ports", lambda: [teensy, dataclasses.replace(teensy, device="/dev/ttyACM9")]
     )
-    with pytest.raises(HardwareError, match=r"2 Teensys found .*pass port to hsagait servo/doctor"):
+    with pytest.raises(
+        HardwareError,
+        match=r"2 Teensys found .*pass --port to `hsagait doctor` or a `hsagait servo` command",
+    ):
         ServoLink.open("auto")
 
 
