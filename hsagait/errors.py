@@ -9,6 +9,7 @@ sets it, so the library never needs to know the command line.
 from __future__ import annotations
 
 import difflib
+import re
 import shlex
 from collections.abc import Iterable, Mapping
 from enum import Enum
@@ -123,9 +124,14 @@ def check_whole(field: str, value: object, error: type[HsagaitError]) -> int:
     return value
 
 
+_FIELD = re.compile(r"\{[a-z_]+\}")
+
+
 def command_line(*words: object) -> str:
     """A command for a message to suggest, in backticks: ``hsagait`` and ``words``, each
     quoted for the shell where it needs it, so that pasting it runs it (a path with spaces or
-    non-ASCII letters stays one word). Its flags are written out, not ``{field}``: the line
-    names its command (every such line is parsed by tests/test_cli_hints.py)."""
-    return "`" + shlex.join(["hsagait", *(str(word) for word in words)]) + "`"
+    non-ASCII letters stays one word). A word ``{field}`` (listed in the error's ``fields``)
+    is left for the CLI, which shows it as the flag of the command the line names (every
+    such line is parsed by tests/test_cli_hints.py)."""
+    shown = [w if _FIELD.fullmatch(w) else shlex.quote(w) for w in map(str, words)]
+    return "`" + " ".join(["hsagait", *shown]) + "`"

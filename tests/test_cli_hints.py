@@ -6,6 +6,7 @@ as ``{field}`` is shown as a flag of the command that ran, or with the command t
 from __future__ import annotations
 
 import ast
+import re
 import shlex
 from collections.abc import Iterator
 from pathlib import Path
@@ -133,7 +134,9 @@ def test_the_hints_are_found() -> None:
 
 @pytest.mark.parametrize(("where", "line"), HINTS, ids=[w for w, _ in HINTS])
 def test_every_hint_parses(where: str, line: str) -> None:
-    parse_command_line(line)
+    fields = re.findall(r"\{([a-z_]+)\}", line)  # shown as flags of the command it names
+    shown = common.message(TraceError(f"`{line}`", fields=fields)).strip("`")
+    parse_command_line(shown)
 
 
 def test_the_parser_check_refuses_what_does_not_exist() -> None:
@@ -228,3 +231,13 @@ def test_a_path_too_big_names_no_size_option(
     assert "--size" not in line and "scale the path's points down" in line
     letter = run("trace", "letter", "N", "--size", "0.2", "--place", "table")
     assert letter.exit_code == 1 and "hsagait trace letter" not in letter.output
+
+
+def test_a_field_in_a_suggested_command_is_that_commands_flag() -> None:
+    """play has no --port; the hint it prints names doctor's."""
+    root = typer.main.get_command(app)
+    play = typer.Context(root.commands["play"], parent=typer.Context(root))  # type: ignore[attr-defined]
+    error = TraceError("pass {port} to `hsagait doctor {port} PORT`", fields=("port",))
+    assert common.message(error, play).endswith("to `hsagait doctor --port PORT`")
+    outside = common.message(error, play).split(" to ")[0]  # outside the line: qualified
+    assert outside.startswith("pass `hsagait ") and outside.endswith(" --port`")

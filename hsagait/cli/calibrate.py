@@ -16,7 +16,7 @@ from hsagait.cli.layout import folding
 from hsagait.cli.track import SOURCE_HELP, open_source
 from hsagait.config import USER_CONFIG_NAME
 from hsagait.errors import TrackingError, check_whole, command_line
-from hsagait.factory import is_simulated_source
+from hsagait.factory import is_simulated_source, rig_identity
 from hsagait.fileio import atomic_write_bytes, check_output_path
 
 calibrate_app = typer.Typer(
@@ -165,7 +165,7 @@ def camera(
         try:
             frame_source = open_source(ctx, config, source, stack, any_size=True)
         except TrackingError as exc:
-            if config.robot != "sim":
+            if rig_identity(config).seed is None:  # a real robot: its camera is a real one
                 raise
             # The configured robot is the simulator: its camera is the virtual robot's.
             raise TrackingError(f"{exc.template}; {NO_BOARD}", fields=exc.fields) from None

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -117,11 +118,13 @@ def message(exc: HsagaitError, ctx: Context | None = None) -> str:
     flags of the command ``ctx`` runs (default: the one running now), the subcommand it
     invoked and the groups above it; a field none of them takes is shown with the command
     that takes it (``hsagait search --resume``), never as a flag the running command
-    lacks. Outside a command, the flags of every command (a field names the same flag in
-    each: tests/test_cli_flags.py)."""
+    lacks. A field inside a suggested command (```hsagait doctor {port} PORT```) is a flag
+    of that command. Outside a command, the flags of every command (a field names the same
+    flag in each: tests/test_cli_flags.py)."""
     ctx = ctx or get_current_context(silent=True)  # Typer's click, not click's own
     if ctx is None:
-        return exc.render(flag_names(_commands(_app_command())))
+        root = _app_command()
+        return _render(exc, flag_names(_commands(root)), root)
     running: list[_Command] = [ctx.command]
     name = ctx.invoked_subcommand
     sub = getattr(ctx.command, "commands", {}).get(name) if name is not None else None
@@ -131,7 +134,32 @@ def message(exc: HsagaitError, ctx: Context | None = None) -> str:
     while parent is not None:
         running.append(parent.command)
         parent = parent.parent
-    return exc.render(_elsewhere(ctx.find_root().command) | flag_names(running))
+    root = ctx.find_root().command
+    return _render(exc, _elsewhere(root) | flag_names(running), root)
+
+
+_COMMAND_LINE = re.compile(r"\x60hsagait [^\x60]*\x60")  # \x60: a backtick
+
+
+def _render(exc: HsagaitError, names: dict[str, str], root: _Command) -> str:
+    """``exc``'s message with each field as a flag: in a suggested command line, a flag of
+    the command it names; elsewhere ``names``'."""
+
+    def line(match: re.Match[str]) -> str:
+        command = root
+        for word in match.group(0).strip("`").split()[1:]:
+            command = getattr(command, "commands", {}).get(word, command)
+        return _fields(match.group(0), exc.fields, names | flag_names([command]))
+
+    text = _COMMAND_LINE.sub(line, exc.template)
+    return _fields(text, exc.fields, names)
+
+
+def _fields(text: str, fields: Sequence[str], names: dict[str, str]) -> str:
+    """``text`` with each ``{field}`` of ``fields`` as ``names[field]`` (default: the field)."""
+    for field in fields:
+        text = text.replace("{" + field + "}", names.get(field, field))
+    return text
 
 
 # How a run that was stopped from outside ends, the same for every command: Ctrl-C exits 130

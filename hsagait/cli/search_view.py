@@ -24,6 +24,7 @@ from rich.table import Table
 from hsagait.cli import common
 from hsagait.cli.play import velocity_table
 from hsagait.config import RobotConfig
+from hsagait.errors import command_line
 from hsagait.library import shipped_folder
 from hsagait.search import SearchEvent, SearchOutcome, SearchPlan
 from hsagait.search.methods import MODEL, PAPER, RACE
@@ -304,7 +305,9 @@ def summary(outcome: SearchOutcome, config: RobotConfig, plan: SearchPlan) -> No
     plot = default_plot_path(outcome.log)
     plot_search(read_log(outcome.log), plot)
     console.print(
-        f"search plot: {plot} (hsagait plot LOG draws it again)", markup=False, soft_wrap=True
+        f"search plot: {plot} ({command_line('plot', outcome.log)} draws it again)",
+        markup=False,
+        soft_wrap=True,
     )
 
 

@@ -12,9 +12,10 @@ from typing import Any
 from hsagait.errors import HardwareError
 
 TEENSY_VID = 0x16C0  # PJRC (Van Ooijen Technische Informatica)
-# True for every command that opens the servos (play, search and trace have no --port).
+# True for every command that opens the servos: play, search and trace take no port, so the
+# hint names the commands that do (the CLI shows ``{port}`` as doctor's flag).
 PORT_HINT = (
-    "set serial.port in hsagait.yaml (or pass --port to `hsagait doctor` or a "
+    "set serial.port in hsagait.yaml (or give it to `hsagait doctor {port} PORT` or a "
     "`hsagait servo` command)"
 )
 
@@ -80,11 +81,13 @@ def resolve_port(spec: str) -> str:
         raise HardwareError(
             f"serial.port 'auto': no Teensy found (USB vendor id {TEENSY_VID:04x}); plug it in, "
             f"or {PORT_HINT}; {describe_ports(ports)}",
+            fields=("port",),
         )
     if len(teensys) > 1:
         names = ", ".join(p.device for p in teensys)
         raise HardwareError(
             f"serial.port 'auto': {len(teensys)} Teensys found ({names}); pick one: {PORT_HINT}",
+            fields=("port",),
         )
     return teensys[0].device
 

@@ -567,16 +567,18 @@ class SearchLog:
         out = h.path(h.out)
         reward, field = _reward_setting(h.reward)
         again = (
-            command_line("search", "--reward", reward, "--out", out)
+            command_line("search", "{reward}", reward, "{out}", out)
             if field == "reward"
-            else command_line("search", "--coef", reward, "--out", out)
+            else command_line("search", "{coef}", reward, "{out}", out)
         )
         refine = (
             f", or refine the gait there: {command_line('refine', out)}" if out.exists() else ""
         )
         raise SearchError(
             f"{self.path}: a search of an older hsagait (log format 1: {self.legacy}) that "
-            f"this one no longer runs, so it cannot be resumed; start a new search: {again}{refine}"
+            "this one no longer runs, so it cannot be resumed; start a new search: "
+            f"{again}{refine}",
+            fields=(field, "out"),
         )
 
 

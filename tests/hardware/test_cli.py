@@ -193,7 +193,10 @@ def test_no_teensy_hint_is_true_for_commands_without_port(monkeypatch, tmp_path)
     lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, result.stderr
     assert "no Teensy found" in lines[0], lines[0]
-    assert "set serial.port in hsagait.yaml (or pass --port to `hsagait doctor` or a " in lines[0]
+    assert (
+        "set serial.port in hsagait.yaml (or give it to `hsagait doctor --port PORT` or a "
+        in lines[0]
+    )
     assert "ports: /dev/ttyS0" in lines[0] and "pass --port PATH" not in lines[0]
 
 

@@ -273,7 +273,7 @@ def test_auto_finds_the_one_teensy(device, monkeypatch):
     )
     with pytest.raises(
         HardwareError,
-        match=r"2 Teensys found .*pass --port to `hsagait doctor` or a `hsagait servo` command",
+        match=r"2 Teensys found .*give it to `hsagait doctor port PORT` or a `hsagait servo`",
     ):
         ServoLink.open("auto")
 
