@@ -52,7 +52,7 @@ from typing import Protocol
 
 from hsagait.config import AdaptConfig, RobotConfig
 from hsagait.damage import Change, command_change
-from hsagait.errors import GaitError, HsagaitError
+from hsagait.errors import GaitError, HsagaitError, command_line
 from hsagait.fileio import (
     WRITE_WAIT,
     OutputLock,
@@ -388,7 +388,8 @@ def drift_line(label: str, path: Path, drift: Drift) -> str:
     return (
         f"warning: gait {label} ({path}) has drifted from its measured velocity: "
         f"{drift.summary()}, online over {drift.cycles} cycles; re-learn it with "
-        f"`hsagait maintain {path.parent}` or re-measure it with `hsagait measure {path}`"
+        f"{command_line('maintain', path.parent)} or re-measure it with "
+        f"{command_line('measure', path)}"
     )
 
 

@@ -9,6 +9,8 @@ sets it, so the library never needs to know the command line.
 from __future__ import annotations
 
 import difflib
+import re
+import shlex
 from collections.abc import Iterable, Mapping
 from enum import Enum
 from typing import TypeVar
@@ -120,3 +122,16 @@ def check_whole(field: str, value: object, error: type[HsagaitError]) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise error(f"{{{field}}}: value {value!r} must be a whole number >= 1", fields=(field,))
     return value
+
+
+_FIELD = re.compile(r"\{[a-z_]+\}")
+
+
+def command_line(*words: object) -> str:
+    """A command for a message to suggest, in backticks: ``hsagait`` and ``words``, each
+    quoted for the shell where it needs it, so that pasting it runs it (a path with spaces or
+    non-ASCII letters stays one word). A word ``{field}`` (listed in the error's ``fields``)
+    is left for the CLI, which shows it as the flag of the command the line names (every
+    such line is parsed by tests/test_cli_hints.py)."""
+    shown = [w if _FIELD.fullmatch(w) else shlex.quote(w) for w in map(str, words)]
+    return "`" + " ".join(["hsagait", *shown]) + "`"

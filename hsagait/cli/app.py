@@ -15,7 +15,7 @@ from typer.core import TyperGroup
 from typer.exceptions import Abort, TyperException
 
 from hsagait import __version__
-from hsagait.cli import common, parsing
+from hsagait.cli import common, layout, parsing
 from hsagait.config import find_user_config, read_config_file
 from hsagait.errors import HsagaitError
 
@@ -223,6 +223,12 @@ def _register() -> None:
     from hsagait.cli import sim
 
     sim.register(app)
+
+    # A group (trace, calibrate, ...) reports its subcommand's errors itself, so that their
+    # messages name the flags of the subcommand that ran (common.message).
+    for group in app.registered_groups:
+        group.cls = _Group
+    layout.unwrap_help(app)  # help paragraphs wrap at the terminal's width, not mid-sentence
 
 
 _register()

@@ -12,10 +12,11 @@ import typer
 from rich.table import Table
 
 from hsagait.cli import common, parsing
+from hsagait.cli.layout import folding
 from hsagait.cli.track import SOURCE_HELP, open_source
 from hsagait.config import USER_CONFIG_NAME
-from hsagait.errors import TrackingError, check_whole
-from hsagait.factory import is_simulated_source
+from hsagait.errors import TrackingError, check_whole, command_line
+from hsagait.factory import is_simulated_source, rig_identity
 from hsagait.fileio import atomic_write_bytes, check_output_path
 
 calibrate_app = parsing.Typer(
@@ -35,6 +36,13 @@ def _spec(columns: int, rows: int, square: float, marker: float, dictionary: str
 
     return BoardSpec(columns, rows, square, marker, dictionary)
 
+
+# How to calibrate without a real camera: the virtual HSABot holds a board under its camera.
+NO_BOARD = (
+    "the simulated camera shows no calibration board: run "
+    f"{command_line('virtual', '--board', '--write-config', 'virtual.yaml')} and, while it "
+    f"runs, {command_line('--config', 'virtual.yaml', 'calibrate', 'camera')}"
+)
 
 # Lossless formats OpenCV writes (a JPEG's artefacts blur the marker edges of a printout).
 BOARD_SUFFIXES = (".png", ".tif", ".tiff", ".bmp", ".pgm")
@@ -151,24 +159,19 @@ def camera(
             check_output_path(target, f"config file {target}", TrackingError, history=False)
         )
     if is_simulated_source(source):
-        raise TrackingError(
-            "--source sim: the simulated camera has no board; use a folder of views"
-        )
+        raise TrackingError(f"--source sim: {NO_BOARD}, or give a folder of board views")
     with ExitStack() as stack:
         # Any frame size: the calibration measures it (and writes camera.width/height).
-        frame_source = open_source(ctx, config, source, stack, any_size=True)
+        try:
+            frame_source = open_source(ctx, config, source, stack, any_size=True)
+        except TrackingError as exc:
+            if rig_identity(config).seed is None:  # a real robot: its camera is a real one
+                raise
+            # The configured robot is the simulator: its camera is the virtual robot's.
+            raise TrackingError(f"{exc.template}; {NO_BOARD}", fields=exc.fields) from None
         images = _views(frame_source, spec, views, interval, timeout)
     result = calibrate(images, spec, min_views=min_views)
-    table = Table(title=f"camera calibration from {result.views} views ({result.corners} corners)")
-    for col in ("fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "reprojection px"):
-        table.add_column(col, justify="right")
-    d = list(result.distortion) + [0.0] * 5
-    table.add_row(
-        *(f"{v:.2f}" for v in (result.fx, result.fy, result.cx, result.cy)),
-        *(f"{v:+.5f}" for v in d[:5]),
-        f"{result.rms:.3f}",
-    )
-    common.console.print(table)
+    common.console.print(calibration_table(result))
     if result.rms > 1.0:
         common.err_console.print(
             f"warning: reprojection error {result.rms:.2f} px is high; check --square/--marker "
@@ -181,6 +184,38 @@ def camera(
             markup=False,
             soft_wrap=True,
         )
+
+
+# What each calibrated figure is (a row each: the table stays narrow at any terminal width).
+INTRINSICS = (
+    ("fx px", "focal length along x"),
+    ("fy px", "focal length along y"),
+    ("cx px", "principal point x"),
+    ("cy px", "principal point y"),
+)
+DISTORTION = (
+    ("k1", "radial distortion"),
+    ("k2", "radial distortion"),
+    ("p1", "tangential distortion"),
+    ("p2", "tangential distortion"),
+    ("k3", "radial distortion"),
+)
+
+
+def calibration_table(result: Any) -> Table:
+    """The calibrated intrinsics, distortion and reprojection error, a row each."""
+    table = Table(title=f"camera calibration from {result.views} views ({result.corners} corners)")
+    table.add_column("")
+    table.add_column("value", justify="right")
+    table.add_column("what")
+    values = (result.fx, result.fy, result.cx, result.cy)
+    for (name, what), value in zip(INTRINSICS, values, strict=True):
+        table.add_row(name, f"{value:.2f}", what)
+    d = [*result.distortion, *[0.0] * 5][:5]
+    for (name, what), value in zip(DISTORTION, d, strict=True):
+        table.add_row(name, f"{value:+.5f}", what)
+    table.add_row("reprojection px", f"{result.rms:.3f}", "RMS error of the board corners")
+    return folding(table)
 
 
 @calibrate_app.command("tags")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 import shlex
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
@@ -12,9 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
-import click
 import typer
 from rich.console import Console
+from typer._click.core import Context
+from typer._click.globals import get_current_context
 
 from hsagait.adapt import Saved, drift_line, saved_line
 from hsagait.config import RobotConfig, find_user_config, load_config
@@ -63,18 +65,38 @@ def _commands(command: _Command) -> Iterator[_Command]:
 def flag_names(commands: Iterable[_Command]) -> dict[str, str]:
     """The flag that sets each library field a message may name as ``{field}``
     (hsagait.errors), read off the commands' options: a field is an option's parameter name
-    (``method_seed``) or its long flag's name (``annotate`` for ``--annotate``), shown as the
-    option's first long flag. The first command that has the field decides."""
+    (``method_seed``) or a long flag's name (``annotate`` for ``--annotate``), shown as the
+    option's first long flag (an alias: as itself). The first command that has the field decides."""
     names: dict[str, str] = {}
+    every: set[str] = set()
     for command in commands:
         for param in command.params:
             option: _Parameter = param
+            every.update(option.opts, getattr(option, "secondary_opts", ()))
             flags = [o for o in option.opts if o.startswith("--")]
             if not flags or option.name is None:
                 continue
             names.setdefault(option.name, flags[0])
-            names.setdefault(flags[0][2:].replace("-", "_"), flags[0])
-    return names | _OTHER_FLAGS
+            for flag in flags:  # an alias too (view's --save is also --view)
+                names.setdefault(flag[2:].replace("-", "_"), flag)
+    return names | {field: flag for field, flag in _OTHER_FLAGS.items() if flag in every}
+
+
+def _paths(command: _Command, path: str = "hsagait") -> Iterator[tuple[str, _Command]]:
+    """(command line, command) for ``command`` and every command below it, depth first."""
+    yield path, command
+    for name, sub in getattr(command, "commands", {}).items():
+        yield from _paths(sub, f"{path} {name}")
+
+
+def _elsewhere(root: _Command) -> dict[str, str]:
+    """Each field as the command line of the first command that has it (``hsagait search
+    --resume``): how a message names a setting the running command does not take."""
+    names: dict[str, str] = {}
+    for path, command in _paths(root):
+        for field, flag in flag_names([command]).items():
+            names.setdefault(field, f"`{path} {flag}`")
+    return names
 
 
 _ROOT: list[Callable[[], _Command]] = []  # how to build the whole command tree (app.py sets it)
@@ -95,20 +117,53 @@ def _app_command() -> _Command:
     return _ROOT[0]()
 
 
-def message(exc: HsagaitError, ctx: click.Context | None = None) -> str:
+def message(exc: HsagaitError, ctx: Context | None = None) -> str:
     """A library error as the user of the command line reads it (fields shown as flags): the
-    flags of the command ``ctx`` runs (default: the one running now) and the subcommand it
-    invoked first, then those of every command (a field names the same flag in each:
-    tests/test_cli_flags.py)."""
-    ctx = ctx or click.get_current_context(silent=True)
+    flags of the command ``ctx`` runs (default: the one running now), the subcommand it
+    invoked and the groups above it; a field none of them takes is shown with the command
+    that takes it (``hsagait search --resume``), never as a flag the running command
+    lacks. A field inside a suggested command (```hsagait doctor {port} PORT```) is a flag
+    of that command. Outside a command, the flags of every command (a field names the same
+    flag in each: tests/test_cli_flags.py)."""
+    ctx = ctx or get_current_context(silent=True)  # Typer's click, not click's own
     if ctx is None:
-        return exc.render(flag_names(_commands(_app_command())))
+        root = _app_command()
+        return _render(exc, flag_names(_commands(root)), root)
     running: list[_Command] = [ctx.command]
     name = ctx.invoked_subcommand
     sub = getattr(ctx.command, "commands", {}).get(name) if name is not None else None
     if sub is not None:
         running.append(sub)
-    return exc.render(flag_names([*running, *_commands(ctx.find_root().command)]))
+    parent = ctx.parent
+    while parent is not None:
+        running.append(parent.command)
+        parent = parent.parent
+    root = ctx.find_root().command
+    return _render(exc, _elsewhere(root) | flag_names(running), root)
+
+
+_COMMAND_LINE = re.compile(r"\x60hsagait [^\x60]*\x60")  # \x60: a backtick
+
+
+def _render(exc: HsagaitError, names: dict[str, str], root: _Command) -> str:
+    """``exc``'s message with each field as a flag: in a suggested command line, a flag of
+    the command it names; elsewhere ``names``'."""
+
+    def line(match: re.Match[str]) -> str:
+        command = root
+        for word in match.group(0).strip("`").split()[1:]:
+            command = getattr(command, "commands", {}).get(word, command)
+        return _fields(match.group(0), exc.fields, names | flag_names([command]))
+
+    text = _COMMAND_LINE.sub(line, exc.template)
+    return _fields(text, exc.fields, names)
+
+
+def _fields(text: str, fields: Sequence[str], names: dict[str, str]) -> str:
+    """``text`` with each ``{field}`` of ``fields`` as ``names[field]`` (default: the field)."""
+    for field in fields:
+        text = text.replace("{" + field + "}", names.get(field, field))
+    return text
 
 
 # How a run that was stopped from outside ends, the same for every command: Ctrl-C exits 130
@@ -299,7 +354,12 @@ def view_session(view: str | None, config: RobotConfig, what: str) -> Iterator[V
     finally:
         session.close()
         where = "the viewer" if view == SPAWN_VIEW else view
-        dropped = f", {session.dropped} dropped" if session.dropped else ""
+        dropped = (
+            f", {session.dropped} dropped (the view fell behind or the viewer refused them: "
+            "records are dropped rather than slow the robot; the run and its files are whole)"
+            if session.dropped
+            else ""
+        )
         lost = f"; the viewer was lost ({session.lost})" if session.lost else ""
         err_console.print(
             f"view: {session.sent} records sent to {where}{dropped}{lost}",

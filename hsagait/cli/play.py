@@ -11,8 +11,9 @@ from rich.table import Table
 
 from hsagait.adapt import Recorder, drift_of, in_use, notes_for
 from hsagait.cli import common
+from hsagait.cli.layout import folding
 from hsagait.cli.record import RECORD_OPTION, record_session, recorded
-from hsagait.errors import GaitError, check_whole
+from hsagait.errors import GaitError, check_whole, command_line
 from hsagait.fileio import check_writable
 from hsagait.gait import check_step_delay, load_gait
 from hsagait.library import Located, listing, locate, take, user_folder
@@ -48,7 +49,7 @@ def velocity_table(
                 f"{1000 * y / cycle_time:+.2f}",
             ]
         table.add_row(name, *cells, *(c[k] for _, c in extra))
-    return table
+    return folding(table)
 
 
 def play(
@@ -233,11 +234,12 @@ def gaits(
             table.add_column(heading, no_wrap=heading == "gait")
         for k, row in enumerate(rows):
             table.add_row(row[0], *(cells[k] for _, cells in extra))
+        folding(table)
     common.console.print(table)
     if drifted:
         common.console.print(
             f"drifted from the measured velocity: {', '.join(drifted)} (re-learn with "
-            f"`hsagait maintain {folder}`)",
+            f"{command_line('maintain', folder)})",
             markup=False,
             soft_wrap=True,
         )

@@ -12,9 +12,12 @@ from typing import Any
 from hsagait.errors import HardwareError
 
 TEENSY_VID = 0x16C0  # PJRC (Van Ooijen Technische Informatica)
-# True for every command that opens the servos (the CLI shows ``{port}`` as its flag; play,
-# search and trace have none).
-PORT_HINT = "set serial.port in hsagait.yaml (or pass {port} to hsagait servo/doctor)"
+# True for every command that opens the servos: play, search and trace take no port, so the
+# hint names the commands that do (the CLI shows ``{port}`` as doctor's flag).
+PORT_HINT = (
+    "set serial.port in hsagait.yaml (or give it to `hsagait doctor {port} PORT` or a "
+    "`hsagait servo` command)"
+)
 
 
 @dataclass(frozen=True)
