@@ -6,7 +6,6 @@ from __future__ import annotations
 import functools
 import os
 import re
-import shlex
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -22,7 +21,7 @@ from hsagait.adapt import Saved, drift_line, saved_line
 from hsagait.config import RobotConfig, find_user_config, load_config
 from hsagait.damage import sudden_line
 from hsagait.diagnose import suspect
-from hsagait.errors import HsagaitError, RigError
+from hsagait.errors import HsagaitError, RigError, command_line
 from hsagait.factory import make_rig, rig_identity
 from hsagait.rig import Rig
 from hsagait.workspace import PauseObserver, Prompt, WorkspacePause
@@ -439,11 +438,11 @@ def report_online(saved: Sequence[Saved], config: RobotConfig | None = None) -> 
                     else "the data cannot tell which leg or servo (more gaits would narrow it)"
                 )
                 fault = found.fault.spec() if found.clear else None
-        folder = shlex.quote(str(hit[0].path.parent))
+        folder = hit[0].path.parent
         relearn = (
-            f"re-learn the gaits with `hsagait maintain {folder} --damage {shlex.quote(fault)}`"
+            f"re-learn the gaits with {command_line('maintain', folder, '--damage', fault)}"
             if fault
-            else f"re-learn the gaits it hit with `hsagait maintain {folder}`"
+            else f"re-learn the gaits it hit with {command_line('maintain', folder)}"
         )
         line = sudden_line(hit, where, relearn)
         if line is not None:
