@@ -52,7 +52,7 @@ def test_dropped_view_records_are_explained(
     import hsagait.view
 
     class View:
-        sent, dropped = 120, 11
+        sent, dropped, lost = 120, 11, None
 
         def __init__(self, *args: object, **kwargs: object) -> None:
             pass

@@ -56,6 +56,14 @@ def watched(
         yield shown
 
 
+def check_record(path: Path | None) -> None:
+    """Refuse a ``--record`` no run could write, before the run's other outputs are made."""
+    if path is not None:
+        from hsagait.export.record import check_record_name
+
+        check_record_name(path)
+
+
 @contextmanager
 def record_session(path: Path | None, config: RobotConfig) -> Iterator[Recording | None]:
     """The recording asked for (``--record``), closed with how the run ended on every exit."""

@@ -14,7 +14,13 @@ from typing import TYPE_CHECKING, Any
 import typer
 
 from hsagait.cli import common, parsing
-from hsagait.cli.record import RECORD_OPTION, record_session, recorded, trace_rows
+from hsagait.cli.record import (
+    RECORD_OPTION,
+    check_record,
+    record_session,
+    recorded,
+    trace_rows,
+)
 from hsagait.config import RobotConfig
 from hsagait.errors import TraceError, command_line
 from hsagait.fileio import check_output_path
@@ -188,6 +194,7 @@ def _run(
         path = place(shape, placement, config.workspace)
         check_in_workspace(path, config.workspace, label, sized=sized)
     stem = f"trace-{label}{'-open' if o.open_loop else ''}"
+    check_record(o.record)
     log_path, plot_path = _outputs(o.log, o.plot, stem, config)
     with _rig(ctx, config, o.view, f"trace {label}", o.age, o.record) as (rig, shown, recording):
         if placement == "robot":
@@ -500,6 +507,7 @@ def goto_cmd(
     config = common.resolve_config(ctx, robot=robot, seed=seed, realtime=realtime)
     check_target(x, y, config.workspace)
     library = _library(gaits, config, GAIT_NAMES, ignore_online)
+    check_record(record)
     log_path, plot_path = _outputs(log, plot, "goto", config)
     with _rig(ctx, config, view, "goto", age, record) as (rig, shown, recording):
         navigator = Navigator(

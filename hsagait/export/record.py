@@ -57,13 +57,22 @@ FRAME_SCALE = 0.5  # camera frames are downscaled by this factor
 JPEG_QUALITY = 80
 
 
+def check_record_name(path: Path) -> None:
+    """Refuse a recording no run could write (the extra missing, not an .mcap name), before
+    anything is made for the run's other outputs."""
+    check_libraries(Format.MCAP)
+    if path.suffix.lower() != MCAP_SUFFIX:
+        raise ExportError(
+            f"{{{RECORD_FIELD}}} {path}: a recording must end in {MCAP_SUFFIX}",
+            fields=(RECORD_FIELD,),
+        )
+
+
 def check_record_path(path: Path) -> Path | None:
     """Refuse a recording that cannot be written (before the rig opens); return a folder
     that was created for it."""
-    check_libraries(Format.MCAP)
+    check_record_name(path)
     label = f"{{{RECORD_FIELD}}} {path}"
-    if path.suffix.lower() != MCAP_SUFFIX:
-        raise ExportError(f"{label}: a recording must end in {MCAP_SUFFIX}", fields=(RECORD_FIELD,))
     return fileio.check_output_path(path, label, ExportError, fields=(RECORD_FIELD,))
 
 

@@ -39,7 +39,7 @@ def test_a_recorded_goto_holds_its_pose_log_rows_target_and_commands(
     result = run("goto", "0.47", "0.01", "--gaits", "gaits", "--record", "out/goto.mcap")
     assert result.exit_code == 0, result.output
     assert "created folder out" in result.output
-    rows = read_log_csv(tmp_path / "goto.csv")
+    rows = read_log_csv(tmp_path / "logs" / "goto.csv")
     items = read(tmp_path / "out" / "goto.mcap")
     recorded = on(items, TRACE_ROW)
     assert [json.loads(m.data)["event"] for m in recorded] == [r["event"] for r in rows]
@@ -51,8 +51,8 @@ def test_a_recorded_goto_holds_its_pose_log_rows_target_and_commands(
     assert len(on(items, POSE)) >= len(rows)
     assert b"run finished" in on(items, LOG)[-1].data
     # The export of the pose log writes the same rows (the recording adds target, commands).
-    assert run("export", "goto.csv").exit_code == 0
-    exported = read(tmp_path / "goto.mcap")
+    assert run("export", "logs/goto.csv").exit_code == 0
+    exported = read(tmp_path / "logs" / "goto.mcap")
     ours = [json.loads(m.data) for m in recorded]
     theirs = [json.loads(m.data) for m in on(exported, TRACE_ROW)]
     for mine, logged in zip(ours, theirs, strict=True):  # the CSV keeps 0.01 mm
@@ -70,7 +70,7 @@ def test_a_recorded_trace_and_play(fake: Any, tmp_path: Path) -> None:
     )
     assert result.exit_code == 0, result.output
     items = read(tmp_path / "c.mcap")
-    assert len(on(items, TRACE_ROW)) == len(read_log_csv(tmp_path / "trace-line.csv"))
+    assert len(on(items, TRACE_ROW)) == len(read_log_csv(tmp_path / "logs" / "trace-line.csv"))
     assert len(on(items, TARGET)) == 1
     result = run("play", "gaits/forward.yaml", "--cycles", "2", "--record", "p.mcap")
     assert result.exit_code == 0, result.output
@@ -84,4 +84,4 @@ def test_a_recording_must_be_an_mcap_file(fake: Any, tmp_path: Path) -> None:
         run("goto", "0.51", "0.04", "--gaits", "gaits", "--record", "g.rrd"),
         r"--record g\.rrd: a recording must end in \.mcap",
     )
-    assert not (tmp_path / "goto.csv").exists()
+    assert not (tmp_path / "logs").exists()
