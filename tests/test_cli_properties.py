@@ -596,23 +596,6 @@ KNOWN: tuple[KnownFault, ...] = (
             and any(p.endswith((".csv", ".jsonl")) and p in FIXTURES for p in case.positionals)
         ),
     ),
-    KnownFault(
-        "track --view FILE.rrd: the recording is opened (and written, 'view: 0 records sent "
-        "to x.rrd') before the source is checked, so a bad --source leaves it",
-        (("track", "--view", "x.rrd", "--source", "nope"),),
-        notes=re.compile(r"view: \d+ records sent to "),
-        leaves=re.compile(r"(new/)?x\.rrd$"),
-        files=True,
-        commands=(("track",),),
-    ),
-    KnownFault(
-        "maintain FOLDER: a bad --budget or --age is not refused when no gait has drifted "
-        "(maintain brokendir --budget nope: the broken gait's error, then 'no gait in "
-        "brokendir has drifted')",
-        (("maintain", "brokendir", "--budget", "nope"),),
-        notes=re.compile(r"no gait in .* has drifted"),
-        commands=(("maintain",),),
-    ),
 )
 
 

@@ -172,8 +172,9 @@ def track(
     interrupted = False
     try:
         with ExitStack() as stack:
-            shown = stack.enter_context(common.view_session(view, config, "track"))
+            # The source first: a bad --source opens (and leaves) no recording.
             frame_source = open_source(ctx, resolved, source, stack)
+            shown = stack.enter_context(common.view_session(view, config, "track"))
             tracker = Tracker(config)  # refuses an uncalibrated camera
             started = time.perf_counter()
             live = (

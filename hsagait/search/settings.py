@@ -202,6 +202,13 @@ def _step_delay(value: object) -> None:
 
 
 # Each setting's own range, in the order they are checked (both the given and the whole).
+def _budget_text(text: object) -> None:
+    """A budget that is neither a number of evaluations nor robot time, refused before any
+    work (its size is judged once the evaluation's robot time is known; None: the default)."""
+    if text is not None:
+        parse_budget(str(text), BUDGET_SYNTAX_SECONDS)
+
+
 CHECKS: dict[str, Callable[[object], None]] = {
     "method": _method,
     "method_seed": _seed,
@@ -211,7 +218,13 @@ CHECKS: dict[str, Callable[[object], None]] = {
     "measure_repeats": _whole("measure_repeats"),
     "step_delay": _step_delay,
     "settle_time": _settle,
+    "budget": _budget_text,
 }
+
+
+# Robot time per evaluation when a budget's syntax alone is checked: small enough that any
+# time budget is at least one evaluation.
+BUDGET_SYNTAX_SECONDS = 1e-9
 
 
 def smallest_budget() -> int:
