@@ -581,37 +581,56 @@ def replay_search_log(view: View, log: SearchLog) -> int:
     return len(log.evaluations)
 
 
-def replay_pose_log(view: View, rows: Sequence[dict[str, str]]) -> int:
-    """Show a pose log after the fact: a trace's (``t, x, y, theta, event, …``) or the
-    tracker's (``frame, t, x, y, theta, quality``). Returns the number of poses shown."""
+PoseEntry = tuple[Pose, Pose | None, LogRow | None]
 
-    def number(row: dict[str, str], key: str) -> float | None:
+
+def pose_log_entries(rows: Sequence[dict[str, str]], name: str) -> list[PoseEntry]:
+    """The poses of a pose log's rows: a trace's (``t, x, y, theta, event, …``) or the
+    tracker's (``frame, t, x, y, theta, quality``), each with its ground truth and trace row
+    where the log has them; rows without a pose are skipped. A value that is not a number is
+    refused in one line naming the row (before anything is shown)."""
+
+    def number(row: dict[str, str], key: str, line: int) -> float | None:
         text = row.get(key) or ""
-        return float(text) if text else None
+        try:
+            return float(text) if text else None
+        except ValueError:
+            raise HsagaitError(f"{name} row {line}: {key} {text!r} is not a number") from None
 
-    shown = 0
-    for row in rows:
-        t, x, y, theta = (number(row, k) for k in ("t", "x", "y", "theta"))
+    def whole(row: dict[str, str], key: str, line: int) -> int:
+        value = number(row, key, line)
+        return 0 if value is None else int(value)
+
+    entries: list[PoseEntry] = []
+    for line, row in enumerate(rows, start=2):  # (row 1 is the header)
+        t, x, y, theta = (number(row, k, line) for k in ("t", "x", "y", "theta"))
         if t is None or x is None or y is None or theta is None:
             continue
-        quality = number(row, "quality")
+        quality = number(row, "quality", line)
         pose = Pose(x, y, theta, t, 1.0 if quality is None else quality)
-        tx, ty, tth = (number(row, k) for k in ("truth_x", "truth_y", "truth_theta"))
+        tx, ty, tth = (number(row, k, line) for k in ("truth_x", "truth_y", "truth_theta"))
         truth = None if tx is None or ty is None or tth is None else Pose(tx, ty, tth, t)
-        view.pose(pose, truth)
+        trace_row = None
         if "event" in row:
-            view.trace_row(
-                LogRow(
-                    pose=pose,
-                    event=row["event"],
-                    phase=row.get("phase", ""),
-                    segment=int(row.get("segment") or 0),
-                    kind=row.get("kind", ""),
-                    gait=row.get("gait", ""),
-                    cycles=int(row.get("cycles") or 0),
-                    cross_track=number(row, "cross_track"),
-                    truth=truth,
-                )
+            trace_row = LogRow(
+                pose=pose,
+                event=row["event"],
+                phase=row.get("phase", ""),
+                segment=whole(row, "segment", line),
+                kind=row.get("kind", ""),
+                gait=row.get("gait", ""),
+                cycles=whole(row, "cycles", line),
+                cross_track=number(row, "cross_track", line),
+                truth=truth,
             )
-        shown += 1
-    return shown
+        entries.append((pose, truth, trace_row))
+    return entries
+
+
+def replay_pose_log(view: View, entries: Sequence[PoseEntry]) -> int:
+    """Show a pose log's entries (:func:`pose_log_entries`) after the fact; returns how many."""
+    for pose, truth, trace_row in entries:
+        view.pose(pose, truth)
+        if trace_row is not None:
+            view.trace_row(trace_row)
+    return len(entries)

@@ -581,21 +581,6 @@ KNOWN: tuple[KnownFault, ...] = (
         leaves=re.compile(r"gaits(/|$)"),
         commands=(("refine",),),
     ),
-    KnownFault(
-        "view LOG: a pose log (.csv) or search log (.jsonl) is read only after the recording "
-        "or viewer is opened: 'view bad.csv --save x.rrd' dies with ValueError (could not "
-        "convert string to float), 'view empty.csv --save x.rrd' writes an empty recording "
-        "and exits 0, 'view bad.jsonl --save x.rrd' leaves x.rrd",
-        (
-            ("view", "bad.csv", "--save", "x.rrd"),
-            ("view", "empty.csv", "--save", "x.rrd"),
-            ("view", "bad.jsonl", "--save", "x.rrd"),
-        ),
-        too_slow=lambda case: (
-            case.path == ("view",)
-            and any(p.endswith((".csv", ".jsonl")) and p in FIXTURES for p in case.positionals)
-        ),
-    ),
 )
 
 

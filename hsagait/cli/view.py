@@ -27,7 +27,12 @@ def view_cmd(
     """Replay a finished (or interrupted) run into Rerun: rewards, poses, corrections."""
     from hsagait.search.log import read_log
     from hsagait.trace.log import read_log_csv
-    from hsagait.view import check_target, replay_pose_log, replay_search_log
+    from hsagait.view import (
+        check_target,
+        pose_log_entries,
+        replay_pose_log,
+        replay_search_log,
+    )
 
     config = common.resolve_config(ctx)
     target = save if save is not None else common.SPAWN_VIEW
@@ -39,14 +44,21 @@ def view_cmd(
         )
     if not log.is_file():
         raise HsagaitError(f"{log}: file not found")
+    # The log is read (and refused) before a recording or viewer is opened.
+    if suffix == ".jsonl":
+        search_log = read_log(log)
+        what = "evaluations"
+    else:
+        entries = pose_log_entries(read_log_csv(log), str(log))
+        if not entries:
+            raise HsagaitError(f"{log}: no poses to replay (a pose log has t, x, y, theta rows)")
+        what = "poses"
     with common.view_session(target, config, f"view {log.name}") as shown:
         assert shown is not None  # a target was given
         if suffix == ".jsonl":
-            count = replay_search_log(shown, read_log(log))
-            what = "evaluations"
+            count = replay_search_log(shown, search_log)
         else:
-            count = replay_pose_log(shown, read_log_csv(log))
-            what = "poses"
+            count = replay_pose_log(shown, entries)
     common.console.print(f"replayed {count} {what} from {log}", markup=False, soft_wrap=True)
 
 
