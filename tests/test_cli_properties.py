@@ -557,12 +557,6 @@ class KnownFault:
 
 KNOWN: tuple[KnownFault, ...] = (
     KnownFault(
-        "trace, goto: the note '<folder> lacks all: using the shipped library's' is printed "
-        "before a later check refuses a bad input (two lines, not one)",
-        (("trace", "letter", "N", "--plot", "emptydir"), ("goto", "0.45", "0.1", "--plot", "x")),
-        notes=re.compile(r"\S+ lacks .*: using the shipped library's"),
-    ),
-    KnownFault(
         "an output's missing folder is created, and said ('created folder new'), before the "
         "other checks refuse a bad input, and is left behind (fileio.check_output_path "
         "creates while it checks: search --out/--log, measure --plot, trace and goto --log "

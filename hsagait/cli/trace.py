@@ -149,18 +149,22 @@ def _library(
     ignore_online: bool,
 ) -> GaitLibrary:
     """The library gaits the trace needs; a missing one names the command that makes it.
-    Says which velocities come from online estimates and which gaits have drifted."""
+    (What it says of them, :func:`_say`, waits until every check has passed.)"""
     gaits = user_folder(config) if gaits is None else gaits
     try:
-        library = load_library(gaits, config, needed, online=not ignore_online)
-        common.print_notes(library.notes(config).lines())
-        return library
+        return load_library(gaits, config, needed, online=not ignore_online)
     except MissingGait as exc:
         raise TraceError(
             f"gait '{exc.name}' is missing from the library: {gaits / (exc.name + '.yaml')} "
             f"not found; make it with {command_line('search', '--reward', exc.name)} (or all "
             "six with `hsagait search --reward all`)"
         ) from None
+
+
+def _say(library: GaitLibrary, config: RobotConfig) -> None:
+    """Which gaits come from the shipped library, which velocities from online estimates,
+    which gaits have drifted: said once every check has passed (one line for bad input)."""
+    common.print_notes(library.notes(config).lines())
 
 
 def _run(
@@ -196,6 +200,7 @@ def _run(
     stem = f"trace-{label}{'-open' if o.open_loop else ''}"
     check_record(o.record)
     log_path, plot_path = _outputs(o.log, o.plot, stem, config)
+    _say(library, config)
     with _rig(ctx, config, o.view, f"trace {label}", o.age, o.record) as (rig, shown, recording):
         if placement == "robot":
             here = rig.poses.pose()
@@ -509,6 +514,7 @@ def goto_cmd(
     library = _library(gaits, config, GAIT_NAMES, ignore_online)
     check_record(record)
     log_path, plot_path = _outputs(log, plot, "goto", config)
+    _say(library, config)
     with _rig(ctx, config, view, "goto", age, record) as (rig, shown, recording):
         navigator = Navigator(
             rig,
