@@ -41,8 +41,8 @@ from hsagait.export.sources import evaluation_data
 from hsagait.interfaces import NEUTRAL, Pose, PoseSource, Robot
 from hsagait.rig import Rig
 from hsagait.search.algorithm import SearchEvent
-from hsagait.search.evaluator import EvalResult
-from hsagait.search.log import EvaluationRecord, pose_to_json
+from hsagait.search.evaluator import EvalResult, evaluation_record
+from hsagait.search.log import EvaluationRecord
 from hsagait.trace.log import CORRECTION, LogRow
 
 if TYPE_CHECKING:
@@ -134,25 +134,7 @@ class Recording:
         """A finished search evaluation (its reward and the best so far), written out at once."""
         result = event.result
         if isinstance(result, EvalResult):
-            m = result.measurement
-            record = EvaluationRecord(
-                n=event.number,
-                round=event.round,
-                index=event.index,
-                leg=event.leg,
-                candidate=event.candidate,
-                pairs=event.pairs,
-                start=pose_to_json(m.start),
-                end=pose_to_json(m.end),
-                velocity=list(m.per_cycle),
-                velocity_bl=list(result.velocity_bl),
-                reward=result.reward,
-                best_reward=event.best_reward,
-                best_pairs=event.best_pairs,
-                improved=event.improved,
-                wall=round(result.wall[1] - result.wall[0], 6),
-                phase=event.phase,
-            )
+            record = evaluation_record(event, result)
         elif isinstance(result, EvaluationRecord):  # answered from the log on resume
             record = result
         else:

@@ -18,6 +18,7 @@ from hsagait.gait import Pair, Velocity, gait_from_pairs
 from hsagait.interfaces import Pose
 from hsagait.reward import Reward
 from hsagait.rig import Rig
+from hsagait.search.algorithm import SearchEvent
 from hsagait.search.log import EvaluationRecord, WorkspaceRecord, now_iso, pose_to_json
 from hsagait.workspace import Prompt, WorkspaceGuard, WorkspacePause
 
@@ -34,6 +35,31 @@ class EvalResult:
     measurement: Measurement
     velocity_bl: tuple[float, float, float]  # BL, BL, rad per cycle
     wall: tuple[float, float]  # monotonic wall time at start and end
+
+
+def evaluation_record(event: SearchEvent, result: EvalResult, time: str = "") -> EvaluationRecord:
+    """The log record of an evaluation just scored on the rig (the search log's, and a
+    recording's)."""
+    m = result.measurement
+    return EvaluationRecord(
+        n=event.number,
+        round=event.round,
+        index=event.index,
+        leg=event.leg,
+        candidate=event.candidate,
+        pairs=event.pairs,
+        start=pose_to_json(m.start),
+        end=pose_to_json(m.end),
+        velocity=list(m.per_cycle),
+        velocity_bl=list(result.velocity_bl),
+        reward=result.reward,
+        best_reward=event.best_reward,
+        best_pairs=event.best_pairs,
+        improved=event.improved,
+        wall=round(result.wall[1] - result.wall[0], 6),
+        time=time,
+        phase=event.phase,
+    )
 
 
 Recorder = Callable[[WorkspaceRecord], None]

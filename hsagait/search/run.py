@@ -26,6 +26,7 @@ from hsagait.search.evaluator import (
     EvalResult,
     ResumeEvaluator,
     RigEvaluator,
+    evaluation_record,
     measure_runs,
 )
 from hsagait.search.log import (
@@ -38,7 +39,6 @@ from hsagait.search.log import (
     RoundRecord,
     SearchLog,
     now_iso,
-    pose_to_json,
 )
 from hsagait.search.methods import run_method
 from hsagait.search.plan import SearchPlan, check_output_folder
@@ -154,31 +154,10 @@ class _Session:
     def log_event(self, event: SearchEvent) -> None:
         result = event.result
         if isinstance(result, EvalResult):
-            m = result.measurement
             if self.first is None:
                 self.first = result.wall[0]
             self.last = result.wall[1]
-            self.writer.write(
-                EvaluationRecord(
-                    n=event.number,
-                    round=event.round,
-                    index=event.index,
-                    leg=event.leg,
-                    candidate=event.candidate,
-                    pairs=event.pairs,
-                    start=pose_to_json(m.start),
-                    end=pose_to_json(m.end),
-                    velocity=list(m.per_cycle),
-                    velocity_bl=list(result.velocity_bl),
-                    reward=result.reward,
-                    best_reward=event.best_reward,
-                    best_pairs=event.best_pairs,
-                    improved=event.improved,
-                    wall=round(result.wall[1] - result.wall[0], 6),
-                    time=now_iso(),
-                    phase=event.phase,
-                )
-            )
+            self.writer.write(evaluation_record(event, result, now_iso()))
         if self.observer is not None:
             self.observer(event)
 
