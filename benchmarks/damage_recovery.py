@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import statistics
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 
 from search_quality import _cycles, _evaluator, library_gait, remeasure
 
@@ -69,8 +70,6 @@ def searched(
         config, reward, rounds=rounds, method=MODEL, method_seed=0, hints=hints
     )
     if budget is not None:
-        from dataclasses import replace
-
         settings = replace(settings, budget=budget)
     evaluator = _evaluator(config, reward, _cycles(config, reward), 0.0)
     return dict(run_method(settings, evaluator).pairs)

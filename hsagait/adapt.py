@@ -51,7 +51,7 @@ from pathlib import Path
 from typing import Protocol
 
 from hsagait.config import AdaptConfig, RobotConfig
-from hsagait.damage import Change, command_change
+from hsagait.damage import Change, command_change, motion_scale
 from hsagait.errors import GaitError, HsagaitError, command_line
 from hsagait.fileio import (
     WRITE_WAIT,
@@ -330,13 +330,11 @@ def compare(
     sigmas: list[float | None] = [None, None, None]
     if reference.std is not None:
         samples = max(1, reference.cycles * reference.repeats)
-        lever = body_length / 2
-        m = reference.mean
-        motion = math.hypot(m[0], m[1]) + abs(m[2]) * lever  # m per cycle
+        motion = motion_scale(reference.mean, body_length)
         for a in range(3):
             se = 0.0 if now_se is None else now_se[a]
             sampling = 0.0 if in_use_std is None else in_use_std[a] / math.sqrt(samples)
-            floor = context * (motion if a < 2 else motion / lever)
+            floor = context * motion[a]
             band = math.hypot(reference.std[a], se, sampling, floor)
             if band > 0:
                 sigmas[a] = abs(now_mean[a] - reference.mean[a]) / band

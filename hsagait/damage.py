@@ -15,6 +15,7 @@ played somewhere else on the table) from being called damage.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -35,8 +36,9 @@ ALONG = 0.3  # of its motion: a gait moves along an axis at least this much (for
 class Change:
     """How one gait changed within a command: the estimate before (``before``, per cycle, and
     its per-cycle ``spread``), the command's mean over ``cycles`` steady cycles (``now``),
-    per-axis combined deviations and the change as a fraction of the gait's motion; ``axes``
-    are those that broke the rule (none: no sudden change)."""
+    per-axis combined deviations and the gait's motion on each axis's scale
+    (:func:`motion_scale`); ``axes`` are those that broke the rule (none: no sudden
+    change)."""
 
     name: str
     path: Path
@@ -45,12 +47,21 @@ class Change:
     now: Triple
     cycles: int
     sigmas: Triple
-    fractions: Triple
+    motion: Triple
     axes: tuple[int, ...]  # the axes that broke the rule
 
     @property
     def sudden(self) -> bool:
         return bool(self.axes)
+
+    @property
+    def fractions(self) -> Triple:
+        """The change on each axis as a fraction of the gait's motion (0 without motion)."""
+        f = [
+            abs(self.now[a] - self.before[a]) / m if m > 0 else 0.0
+            for a, m in enumerate(self.motion)
+        ]
+        return (f[0], f[1], f[2])
 
     def summary(self) -> str:
         """``x +4.00 -> +2.00 mm/cycle (-50 %, 9.1 σ)`` for each axis that changed; the
@@ -60,17 +71,13 @@ class Change:
         for a in self.axes:
             unit = "mm" if a < 2 else "mrad"
             change = ""
-            if self.fractions[a] > 0 and abs(self.before[a]) >= ALONG * self._scale(a):
+            if self.before[a] != 0 and abs(self.before[a]) >= ALONG * self.motion[a]:
                 change = f"{100 * (self.now[a] - self.before[a]) / self.before[a]:+.0f} %, "
             parts.append(
                 f"{AXIS_NAMES[a]} {1000 * self.before[a]:+.2f} -> {1000 * self.now[a]:+.2f} "
                 f"{unit}/cycle ({change}{self.sigmas[a]:.1f} σ)"
             )
         return "; ".join(parts)
-
-    def _scale(self, a: int) -> float:
-        """The gait's motion on axis ``a``'s scale (from the change and its fraction)."""
-        return abs(self.now[a] - self.before[a]) / self.fractions[a]
 
 
 def motion_scale(mean: Triple, body_length: float) -> Triple:
@@ -107,27 +114,20 @@ def command_change(
     now = (sums[0] / total, sums[1] / total, sums[2] / total)
     scale = motion_scale(before.mean, body_length)
     sigmas: list[float] = []
-    fractions: list[float] = []
     for a in range(3):
         cycle_sd = max(before.std[a], SPREAD_FLOOR * scale[a])  # (a repeatable simulator)
         spread = cycle_sd * math.hypot(1 / math.sqrt(total), 1 / math.sqrt(before.weight))
         change = abs(now[a] - before.mean[a])
         sigmas.append(change / spread if spread > 0 else (math.inf if change > 0 else 0.0))
-        fractions.append(change / scale[a] if scale[a] > 0 else 0.0)
+    found = Change(
+        name, path, before.mean, before.std, now, total, (sigmas[0], sigmas[1], sigmas[2]),
+        scale, (),
+    )  # fmt: skip
+    fractions = found.fractions
     axes = tuple(
         a for a in range(3) if sigmas[a] > settings.sigmas and fractions[a] > settings.relative
     )
-    return Change(
-        name,
-        path,
-        before.mean,
-        before.std,
-        now,
-        total,
-        (sigmas[0], sigmas[1], sigmas[2]),
-        (fractions[0], fractions[1], fractions[2]),
-        axes,
-    )
+    return dataclasses.replace(found, axes=axes)
 
 
 def sudden_line(changes: Iterable[Change], where: str | None, relearn: str) -> str | None:

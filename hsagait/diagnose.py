@@ -22,7 +22,7 @@ import numpy as np
 
 from hsagait.config import RobotConfig, SimFault
 from hsagait.config.sim import LegName
-from hsagait.damage import Change, motion_scale
+from hsagait.damage import Change
 from hsagait.errors import GaitError
 from hsagait.evaluate import evaluate
 from hsagait.factory import make_sim_rig
@@ -93,7 +93,7 @@ def suspect(config: RobotConfig, changes: Sequence[Change], seed: int | None) ->
         [
             np.maximum(
                 np.array(c.spread) / np.sqrt(c.cycles),
-                FLOOR * np.array(motion_scale(c.before, config.body_length)),
+                FLOOR * np.array(c.motion),
             )
             for c in changes
         ]

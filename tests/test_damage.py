@@ -90,13 +90,14 @@ def test_the_fault_map_names_a_weak_leg_from_the_gaits_it_slowed(config: RobotCo
         before = tuple(_velocity(sim, gait, ()))
         now = tuple(_velocity(sim, gait, (SimFault(kind="weak", leg="C", strength=0.3),)))
         spread = (0.0003, 0.0003, 0.003)
-        changes.append(Change(name, path, before, spread, now, 10, (9, 9, 9), (1, 1, 1), (0,)))  # type: ignore[arg-type]
+        motion = motion_scale(before, config.body_length)  # type: ignore[arg-type]
+        changes.append(Change(name, path, before, spread, now, 10, (9, 9, 9), motion, (0,)))  # type: ignore[arg-type]
     found = suspect(config, changes, 0)
     assert found is not None and found.clear, found
     assert found.fault == SimFault(kind="weak", leg="C", strength=0.4)
     assert found.text() == "leg C (weaker)"
     calm = [
-        Change(c.name, c.path, c.before, c.spread, c.now, 10, (0, 0, 0), (0, 0, 0), ())
+        Change(c.name, c.path, c.before, c.spread, c.now, 10, (0, 0, 0), c.motion, ())
         for c in changes
     ]
     assert suspect(config, calm, 0) is None
